@@ -1,0 +1,47 @@
+"""The command line: info, cases, and a quick run end to end in a fresh process."""
+import subprocess
+import sys
+
+import h5py
+
+
+def tisim(*args, cwd=None, timeout=300):
+    return subprocess.run([sys.executable, "-m", "tisim.cli", *args], capture_output=True, text=True,
+                          timeout=timeout, cwd=cwd)
+
+
+def test_info_names_versions_arch_precision_device():
+    r = tisim("info")
+    assert r.returncode == 0, r.stderr
+    for word in ("tisim", "taichi", "numpy", "h5py", "arch", "precision", "device"):
+        assert word in r.stdout, f"tisim info lacks {word}"
+    assert "float64" in r.stdout
+
+
+def test_gpu_request_falls_back_to_cpu_with_a_warning():
+    r = tisim("--arch", "gpu", "info")
+    assert r.returncode == 0, r.stderr
+    if "x64" in r.stdout or "arm64" in r.stdout:
+        assert "no GPU backend is available; running on the CPU" in r.stderr
+
+
+def test_bad_case_file_exits_2_with_the_problems(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[run]\nend_time = -1\n[stones]\ndiameter = 0.3\n")
+    r = tisim("run", str(bad), "--out", str(tmp_path / "o"))
+    assert r.returncode == 2
+    assert "run.end_time: got -1.0; must be >= 0 (unit: s)" in r.stderr
+    assert not (tmp_path / "o").exists(), "nothing is written for a case that does not validate"
+
+
+def test_quick_run_writes_results_frames_and_animation(tmp_path):
+    r = tisim("run", "column_collapse", "--quick", "--out", str(tmp_path / "cc"))
+    assert r.returncode == 0, r.stderr[-2000:]
+    with h5py.File(tmp_path / "cc" / "result.h5") as f:
+        assert f.attrs["status"] == "finished"
+        assert f["stones/snapshots/pos"].shape[0] >= 3
+    assert list((tmp_path / "cc" / "frames").glob("*.png"))
+    assert (tmp_path / "cc" / "animation.gif").exists()
+    r = tisim("render", str(tmp_path / "cc" / "result.h5"))
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert (tmp_path / "cc" / "replay" / "animation.gif").exists()

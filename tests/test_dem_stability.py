@@ -1,0 +1,81 @@
+"""Stiff and extreme stone cases: bounded, or refused with a clear message."""
+import math
+
+import numpy as np
+import pytest
+
+from helpers import stone_options, stones
+from tisim.dem.model import StoneError, StoneModel
+from tisim.options import CaseError
+
+
+def pile(kn):
+    over = dict(domain={"x": [-1.0, 5.0], "z": [-1.0, 8.0]},
+                fill={"region": [[0.0, 0.0], [4.0, 0.0], [4.0, 3.0], [0.0, 3.0]], "lattice": "square",
+                      "spacing": 1.2, "jitter": 0.1},
+                walls=[{"points": [[0.0, 8.0], [0.0, 0.0], [4.0, 0.0], [4.0, 8.0]]}],
+                contact={"normal_stiffness": kn})
+    return StoneModel(stone_options(**over), seed=2).build()
+
+
+def test_hundred_times_stiffer_contacts_get_a_ten_times_smaller_step_and_stay_bounded():
+    soft, stiff = pile(1e8), pile(1e10)
+    assert stiff.dt == pytest.approx(soft.dt / 10.0, rel=1e-12), "dt scales as 1/sqrt(Kn)"
+    e0 = None
+    for _ in range(40):
+        stiff.advance(int(0.025 / stiff.dt))
+        d = stiff.diagnostics()
+        e = d["kinetic_energy"] + d["potential_energy"] + d["elastic_energy"]
+        e0 = e if e0 is None else e0
+        assert e <= e0 + 1e-6 * abs(e0), "with damping the total energy of a falling pile never grows"
+        assert d["max_overlap"] < 0.01, "stiff contacts: overlaps stay tiny"
+    assert d["max_speed"] < 5.0
+
+
+def test_step_above_the_limit_is_refused_with_the_limit():
+    m = stones([[0.0, 0.0]], 0.1875)
+    with pytest.raises(StoneError, match=r"time step 0.01 s is above the stable limit 0.001954 s"):
+        m.step(0.01)
+    with pytest.raises(CaseError, match=r"above the stable limit 0.001954 s"):
+        stone_options(integration={"dt": 0.01})
+
+
+def test_nan_stops_the_guard_naming_stone_step_and_time():
+    from tisim.options import GuardOptions
+
+    m = stones([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]], 0.1875,
+               vel=np.array([[0.0, 0.0], [0.0, 0.0], [np.nan, 0.0]]))
+    m.advance(3)
+    with pytest.raises(StoneError, match=r"NaN or Inf in the state of stone 2 at t = 0.000586\d* s \(step 3\)"):
+        m.check(GuardOptions())
+
+
+def test_runaway_speed_and_leaving_the_domain_are_reported():
+    from tisim.options import GuardOptions
+
+    m = stones([[0.0, 0.0]], 0.1875, vel=np.array([[80.0, 0.0]]), forces={"gravity": 0.0})
+    with pytest.raises(StoneError, match="runaway kinetic energy: stone 0 moves at 80 m/s"):
+        m.check(GuardOptions())
+    m = stones([[9.9, 0.0]], 0.1875, vel=np.array([[20.0, 0.0]]), forces={"gravity": 0.0})
+    m.advance(int(0.05 / m.dt))
+    with pytest.raises(StoneError, match=r"stone 0 left the domain at t = .* domain x \[-10.0, 10.0\]"):
+        m.check(GuardOptions())
+
+
+def test_impact_too_fast_for_the_stiffness_is_caught_as_overlap():
+    """Soft contacts and a 30 m/s impact: the stones interpenetrate; the guard says so."""
+    from tisim.options import GuardOptions
+
+    m = stones([[-0.3, 0.0], [0.3, 0.0]], 0.1875, vel=np.array([[30.0, 0.0], [-30.0, 0.0]]),
+               forces={"gravity": 0.0}, contact={"normal_stiffness": 1e6})
+    worst = 0.0
+    for _ in range(200):
+        m.step()
+        worst = max(worst, m.diagnostics()["max_overlap"])
+    assert worst > 0.1
+    m2 = stones([[-0.3, 0.0], [0.3, 0.0]], 0.1875, vel=np.array([[30.0, 0.0], [-30.0, 0.0]]),
+                forces={"gravity": 0.0}, contact={"normal_stiffness": 1e6})
+    with pytest.raises(StoneError, match=r"overlap of stone 0 with stone 1 is .* of the diameter"):
+        for _ in range(200):
+            m2.step()
+            m2.check(GuardOptions(max_speed=100.0))

@@ -1,0 +1,38 @@
+"""Every demo runs headless in its short mode and does what it says."""
+import importlib.util
+from pathlib import Path
+
+import pytest
+
+DEMOS = Path(__file__).resolve().parent.parent / "demos"
+
+
+def load(name):
+    spec = importlib.util.spec_from_file_location(name, DEMOS / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_every_demo_is_tested():
+    assert {p.stem for p in DEMOS.glob("*.py")} <= set(DEMO_NAMES), "a demo without a test"
+
+
+DEMO_NAMES = ["pile_settling", "column_collapse", "revetment_packing"]
+
+
+def test_pile_settling_demo(tmp_path):
+    d = load("pile_settling").main(short=True, out=tmp_path)
+    assert d["contacts"] > 0 and list(tmp_path.glob("pile_*.png"))
+
+
+def test_column_collapse_demo(tmp_path):
+    r = load("column_collapse").main(short=True, out=tmp_path)
+    assert r["summary"].status == "finished" and r["runout"] > 0.0
+    assert (tmp_path / "animation.gif").exists()
+
+
+def test_revetment_packing_demo(tmp_path):
+    r = load("revetment_packing").main(short=True, out=tmp_path)
+    assert r["n"] > 200 and r["max_displacement_D"] < 0.1
+    assert (tmp_path / "section.png").exists()

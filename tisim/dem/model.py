@@ -1,0 +1,783 @@
+"""StoneModel: the 2D DEM of stones (discs in the x-z plane, per metre width).
+
+Integration (eqs. 5-7 with the added mass on the left):
+
+    v^{n+1/2} = v^{n-1/2} + dt F(x^n, v^n, t^n) / (m + m')
+    x^{n+1}   = x^n + dt v^{n+1/2}                       (leapfrog, symplectic; same for omega, theta)
+
+The velocity-dependent forces (dashpots, drag) use v^n = v^{n-1/2} + (dt/2) a^{n-1}, the half-step
+velocity extrapolated with the last acceleration; with the plain half-step velocity the
+restitution of a 16-step contact comes out 17 % low at e = 0.1, with the extrapolation within 1 %.
+The velocity reported (``state()["vel"]``) is this full-step estimate.
+
+One time step is one Taichi kernel with one parallel loop over stones: each stone sums the
+forces of its own neighbour list (a full list: each pair is in both stones' lists with the
+same history, so no atomics and a deterministic result), reading buffer ``cur`` of the state
+and writing buffer ``1 - cur``.  The neighbour list (Verlet list with a skin, from the spatial
+hash) is rebuilt when a stone has moved more than half the skin since the last build;
+tangential and rolling history is carried over to the new list.
+
+Data layout (Taichi ndarrays, so every kernel is compiled once per process, not per model):
+
+    st     f [2][n, 9]      per buffer: x, z, u, w, theta, omega, then the half kicks dt/2 a of
+                            u, w, omega from the last step (m, m/s, rad, rad/s)
+    prop   f [n, 4]         radius, mass, moment of inertia, fixed flag (m, kg/m, kg m)
+    aux    f [n, 7]         position at the last rebuild (2), held flow sample: u (2), Du/Dt (2), level
+    nb     i [2, n, M + 1]  per list slot: count, then the neighbour indices
+    hist   f [2, n, M, 2]   per neighbour: tangential displacement xi, rolling-spring torque
+    wn     i [2, n, W + 1]  per list slot: count, then wall segment indices
+    whist  f [2, n, W, 2]   per wall contact: the same history
+    walls  f [nw, 6]        x0, z0, x1, z1, skip start vertex, active
+    par    f [NPAR]         contact law, body forces, flow, hash grid, domain, skin (slots below)
+    cells, items            the spatial hash (spatial_hash.py)
+"""
+import math
+
+import numpy as np
+import taichi as ti
+
+from .. import runtime
+from . import contact as law
+from .contact import contact_force, critical_dt as _critical_dt
+from .forcing import FLOW_NONE, AnalyticFlow, sample_flow, submerged_fraction
+from .spatial_hash import H_CELL, H_NCX, H_NCZ, H_X0, H_Z0, cell_coords, grid_geometry, hash_build
+from .walls import closest_point, segments_from_polylines
+
+MAX_WALLS_PER_STONE = 6
+SERIAL_BELOW = 3000  # stones: below this one thread beats the ~100 us parallel dispatch measured here
+
+# parameter slots: contact law 0-8 (contact.P_*), body forces 9-16, flow 17-22 (forcing.F_*),
+# hash grid 23-27 (spatial_hash.H_*), domain 28-31, skin 32
+B_G, B_RHO, B_CM, B_CD, B_CA, B_CI, B_SWL, B_RHOS = range(9, 17)
+P_XMIN, P_XMAX, P_ZMIN, P_ZMAX, P_SKIN = 28, 29, 30, 31, 32
+NPAR = 33
+BUOY = {"none": 0, "swl": 1, "submerged_fraction": 2}
+# slots of the diagnostics output
+(D_KE, D_KE_ROT, D_PE, D_ELASTIC, D_MAX_OVERLAP, D_OV_I, D_OV_J, D_MAX_SPEED, D_SPEED_I,
+ D_NAN_I, D_OUT_I, D_CONTACTS, D_WALL_CONTACTS, D_MOMENTUM_X, D_MOMENTUM_Z) = range(15)
+N_DIAG = 15
+
+ND = ti.types.ndarray()
+# element types are taken from the arrays passed (float64 or float32 by tisim.init)
+V2 = V4 = V6 = V7 = V9 = F1 = ti.types.ndarray(ndim=1)
+I1 = ti.types.ndarray(dtype=ti.i32, ndim=1)
+
+
+class StoneError(RuntimeError):
+    """A stone-model problem found while running (NaN, overlap, stone outside the domain)."""
+
+
+@ti.func
+def _finite(s):
+    # NaN fails every comparison; Inf fails this one
+    return ti.abs(s) < 1e30
+
+
+# ---------------------------------------------------------------------- neighbour list
+@ti.kernel
+def _rebuild(st: V9, prop: V4, aux: V7, nb_old: I1, hist_old: V2, wn_old: I1, wh_old: V2,
+             nb: I1, hist: V2, wn: I1, wh: V2, walls: V6, par: F1, cells: ND, items: ND,
+             maxnb: ti.template(), serial: ti.template()) -> ti.i32:
+    """New neighbour and wall lists (nb, hist, wn, wh) with history carried over from the old ones."""
+    hash_build(st, par, cells, items)
+    n = st.shape[0]
+    nwall = walls.shape[0]
+    ncx = ti.cast(par[H_NCX], ti.i32)
+    ncz = ti.cast(par[H_NCZ], ti.i32)
+    skin = par[P_SKIN]
+    overflow = 0
+    ti.loop_config(serialize=serial)
+    for i in range(n):
+        xi = ti.Vector([st[i][0], st[i][1]])
+        ri = prop[i][0]
+        fi = prop[i][3]
+        base = i * (maxnb + 1)
+        hbase = i * maxnb
+        cnt = 0
+        ix, iz = cell_coords(par, xi)
+        for dz in ti.static(range(-1, 2)):
+            for dx in ti.static(range(-1, 2)):
+                gx = ix + dx
+                gz = iz + dz
+                if 0 <= gx < ncx and 0 <= gz < ncz:
+                    cell = gx + gz * ncx
+                    for p in range(cells[1, cell], cells[1, cell + 1]):
+                        j = items[0, p]
+                        if j != i and not (fi > 0.5 and prop[j][3] > 0.5):
+                            d = ti.Vector([st[j][0], st[j][1]]) - xi
+                            if d.norm() < ri + prop[j][0] + skin:
+                                if cnt < maxnb:
+                                    h = ti.Vector([0.0, 0.0])
+                                    for q in range(nb_old[base]):
+                                        if nb_old[base + q + 1] == j:
+                                            h = hist_old[hbase + q]
+                                    nb[base + cnt + 1] = j
+                                    hist[hbase + cnt] = h
+                                    cnt += 1
+                                else:
+                                    overflow += 1
+        nb[base] = cnt
+        wbase = i * (MAX_WALLS_PER_STONE + 1)
+        whbase = i * MAX_WALLS_PER_STONE
+        wc = 0
+        for w in range(nwall):
+            if walls[w][5] > 0.5:
+                seg = ti.Vector([walls[w][0], walls[w][1], walls[w][2], walls[w][3]])
+                q, valid = closest_point(seg, 0, xi)
+                if (q - xi).norm() < ri + skin:
+                    if wc < MAX_WALLS_PER_STONE:
+                        h = ti.Vector([0.0, 0.0])
+                        for s in range(wn_old[wbase]):
+                            if wn_old[wbase + s + 1] == w:
+                                h = wh_old[whbase + s]
+                        wn[wbase + wc + 1] = w
+                        wh[whbase + wc] = h
+                        wc += 1
+                    else:
+                        overflow += 1
+        wn[wbase] = wc
+        a = aux[i]
+        a[0] = xi[0]
+        a[1] = xi[1]
+        aux[i] = a
+    return overflow
+
+
+# ---------------------------------------------------------------------- one step
+@ti.func
+def _one_step(si: ti.template(), so: ti.template(), prop: ti.template(), aux: ti.template(), nb: ti.template(),
+              hist: ti.template(), wn: ti.template(), wh: ti.template(), walls: ti.template(), par: ti.template(),
+              fdata: ti.template(), dt, t, update_flow, maxnb: ti.template(), serial: ti.template(),
+              nested: ti.template(), buoyancy: ti.template(), morison: ti.template(), flow: ti.template()):
+    """Advance state si -> so by dt; returns the largest displacement since the last rebuild.
+    ``nested``: called inside the serial multi-step loop (the stone loop is then serial anyway)."""
+    n = si.shape[0]
+    dmax = 0.0
+    g = par[B_G]
+    rho = par[B_RHO]
+    mu = par[law.P_MU]
+    mu_w = par[law.P_MU_WALL]
+    if ti.static(not nested):
+        ti.loop_config(serialize=serial)
+    for i in range(n):
+        s = si[i]
+        xi = ti.Vector([s[0], s[1]])
+        vi = ti.Vector([s[2] + s[6], s[3] + s[7]])  # full-step estimate v^n
+        wi = s[5] + s[8]
+        pi_ = prop[i]
+        if pi_[3] > 0.5:  # fixed stone
+            for q in ti.static([2, 3, 5, 6, 7, 8]):
+                s[q] = 0.0
+            so[i] = s
+        else:
+            ri = pi_[0]
+            mi = pi_[1]
+            ii = pi_[2]
+            f = ti.Vector([0.0, 0.0])
+            tq = 0.0
+            base = i * (maxnb + 1)
+            hbase = i * maxnb
+            for k in range(nb[base]):
+                j = nb[base + k + 1]
+                sj = si[j]
+                pj = prop[j]
+                d = ti.Vector([sj[0], sj[1]]) - xi
+                dist = d.norm()
+                rj = pj[0]
+                h = ti.Vector([0.0, 0.0])
+                delta = ri + rj - dist
+                if delta > 0.0 and dist > 0.0:
+                    nrm = d / dist
+                    tv = ti.Vector([-nrm[1], nrm[0]])
+                    wj = sj[5] + sj[8]
+                    vrel = ti.Vector([sj[2] + sj[6], sj[3] + sj[7]]) - vi - (wi * ri + wj * rj) * tv
+                    m_eff = mi
+                    i_eff = ii
+                    if pj[3] < 0.5:
+                        m_eff = mi * pj[1] / (mi + pj[1])
+                        i_eff = ii * pj[2] / (ii + pj[2])
+                    hk = hist[hbase + k]
+                    fn, ft, mroll, h0, h1 = contact_force(par, delta, vrel.dot(nrm), vrel.dot(tv), wi - wj,
+                                                          hk[0], hk[1], m_eff, i_eff, ri * rj / (ri + rj), mu, dt)
+                    f += -fn * nrm + ft * tv
+                    tq += ri * ft + mroll
+                    h = ti.Vector([h0, h1])
+                hist[hbase + k] = h
+            wbase = i * (MAX_WALLS_PER_STONE + 1)
+            whbase = i * MAX_WALLS_PER_STONE
+            for k in range(wn[wbase]):
+                w = wn[wbase + k + 1]
+                wl = walls[w]
+                q, valid = closest_point(ti.Vector([wl[0], wl[1], wl[2], wl[3]]), ti.cast(wl[4], ti.i32), xi)
+                d = q - xi
+                dist = d.norm()
+                h = ti.Vector([0.0, 0.0])
+                delta = ri - dist
+                if valid != 0 and delta > 0.0 and dist > 0.0 and wl[5] > 0.5:
+                    nrm = d / dist
+                    tv = ti.Vector([-nrm[1], nrm[0]])
+                    vrel = -vi - wi * ri * tv
+                    hk = wh[whbase + k]
+                    fn, ft, mroll, h0, h1 = contact_force(par, delta, vrel.dot(nrm), vrel.dot(tv), wi,
+                                                          hk[0], hk[1], mi, ii, ri, mu_w, dt)
+                    f += -fn * nrm + ft * tv
+                    tq += ri * ft + mroll
+                    h = ti.Vector([h0, h1])
+                wh[whbase + k] = h
+            # body and fluid forces (forcing.py)
+            vol = math.pi * ri * ri
+            f[1] -= mi * g
+            madd = 0.0
+            iadd = 0.0
+            if ti.static(buoyancy != 0 or morison != 0):
+                a = aux[i]
+                if ti.static(flow != FLOW_NONE):
+                    if update_flow != 0:
+                        u, acc, lev = sample_flow(flow, par, fdata, xi, t)
+                        a[2] = u[0]
+                        a[3] = u[1]
+                        a[4] = acc[0]
+                        a[5] = acc[1]
+                        a[6] = lev
+                        aux[i] = a
+                phi = 0.0
+                if ti.static(buoyancy == 1):
+                    phi = 1.0 if xi[1] < par[B_SWL] else 0.0
+                else:
+                    phi = submerged_fraction(xi[1], ri, a[6])
+                if ti.static(buoyancy != 0):
+                    f[1] += rho * vol * g * phi
+                if ti.static(morison != 0):
+                    rel = ti.Vector([a[2], a[3]]) - vi
+                    f += phi * (rho * par[B_CM] * vol * ti.Vector([a[4], a[5]])
+                                + 0.5 * rho * par[B_CD] * 2.0 * ri * rel.norm() * rel)
+                    madd = phi * rho * par[B_CA] * vol
+                    iadd = phi * par[B_CI] * rho / par[B_RHOS] * ii
+            acc_i = f / (mi + madd)
+            alpha = tq / (ii + iadd)
+            vn = ti.Vector([s[2], s[3]]) + dt * acc_i
+            wn_ = s[5] + dt * alpha
+            xn = xi + dt * vn
+            s[0] = xn[0]
+            s[1] = xn[1]
+            s[2] = vn[0]
+            s[3] = vn[1]
+            s[4] += dt * wn_
+            s[5] = wn_
+            s[6] = 0.5 * dt * acc_i[0]
+            s[7] = 0.5 * dt * acc_i[1]
+            s[8] = 0.5 * dt * alpha
+            so[i] = s
+            ax = aux[i]
+            ti.atomic_max(dmax, (xn - ti.Vector([ax[0], ax[1]])).norm())
+    return dmax
+
+
+@ti.kernel
+def _step(si: V9, so: V9, prop: V4, aux: V7, nb: I1, hist: V2, wn: I1, wh: V2, walls: V6, par: F1, fdata: F1,
+          dt: float, t: float, update_flow: ti.i32, maxnb: ti.template(), serial: ti.template(),
+          buoyancy: ti.template(), morison: ti.template(), flow: ti.template()) -> float:
+    """One step si -> so (one parallel loop over the stones); returns the largest displacement."""
+    return _one_step(si, so, prop, aux, nb, hist, wn, wh, walls, par, fdata, dt, t, update_flow, maxnb, serial,
+                     False, buoyancy, morison, flow)
+
+
+@ti.kernel
+def _step_many(si: V9, so: V9, prop: V4, aux: V7, nb: I1, hist: V2, wn: I1, wh: V2, walls: V6, par: F1,
+               fdata: F1, dt: float, t0: float, n_steps: ti.i32, step0: ti.i32, flow_every: ti.i32,
+               max_disp: float, maxnb: ti.template(), buoyancy: ti.template(), morison: ti.template(),
+               flow: ti.template()) -> ti.i32:
+    """Up to n_steps serial steps in one launch (buffers alternate si -> so -> si ...); stops after the
+    step on which a stone has moved more than ``max_disp`` since the last rebuild.  Returns the
+    2 x (steps done) + 1 if that stop was for the displacement.  For small stone counts, where a
+    launch (~70 us here) costs more than a step."""
+    done = 0
+    hit = 0
+    ti.loop_config(serialize=True)
+    for s in range(n_steps):
+        upd = 1 if (step0 + s) % flow_every == 0 else 0
+        t = t0 + s * dt
+        d = 0.0
+        if s % 2 == 0:
+            d = _one_step(si, so, prop, aux, nb, hist, wn, wh, walls, par, fdata, dt, t, upd, maxnb, True, True,
+                          buoyancy, morison, flow)
+        else:
+            d = _one_step(so, si, prop, aux, nb, hist, wn, wh, walls, par, fdata, dt, t, upd, maxnb, True, True,
+                          buoyancy, morison, flow)
+        done += 1
+        if not d <= max_disp:
+            hit = 1
+            break
+    return 2 * done + hit
+
+
+# ---------------------------------------------------------------------- diagnostics
+@ti.kernel
+def _diagnostics(st: V9, prop: V4, nb: I1, hist: V2, wn: I1, wh: V2, walls: V6, par: F1, diag: F1,
+                 maxnb: ti.template()):
+    """Energies, momentum, largest overlap and speed, first NaN / out-of-domain stone (serial: deterministic)."""
+    n = st.shape[0]
+    ti.loop_config(serialize=True)
+    for k in range(N_DIAG):
+        diag[k] = 0.0
+        if k == D_NAN_I or k == D_OUT_I or k == D_OV_I or k == D_OV_J or k == D_SPEED_I:
+            diag[k] = -1.0
+    kn = par[law.P_KN]
+    ks = par[law.P_KS]
+    g = par[B_G]
+    ti.loop_config(serialize=True)
+    for i in range(n):
+        s = st[i]
+        x = ti.Vector([s[0], s[1]])
+        v = ti.Vector([s[2] + s[6], s[3] + s[7]])
+        w = s[5] + s[8]
+        ok = _finite(x[0]) and _finite(x[1]) and _finite(v[0]) and _finite(v[1]) and _finite(w)
+        if not ok and diag[D_NAN_I] < 0:
+            diag[D_NAN_I] = i
+        if ok:
+            if (x[0] < par[P_XMIN] or x[0] > par[P_XMAX] or x[1] < par[P_ZMIN] or x[1] > par[P_ZMAX]) \
+                    and diag[D_OUT_I] < 0:
+                diag[D_OUT_I] = i
+            p = prop[i]
+            if p[3] < 0.5:
+                m = p[1]
+                diag[D_KE] += 0.5 * m * v.dot(v)
+                diag[D_KE_ROT] += 0.5 * p[2] * w * w
+                diag[D_PE] += m * g * x[1]
+                diag[D_MOMENTUM_X] += m * v[0]
+                diag[D_MOMENTUM_Z] += m * v[1]
+                sp = v.norm()
+                if sp > diag[D_MAX_SPEED]:
+                    diag[D_MAX_SPEED] = sp
+                    diag[D_SPEED_I] = i
+            ri = p[0]
+            base = i * (maxnb + 1)
+            for k in range(nb[base]):
+                j = nb[base + k + 1]
+                rj = prop[j][0]
+                delta = ri + rj - (ti.Vector([st[j][0], st[j][1]]) - x).norm()
+                if delta > 0.0:
+                    # each pair is listed twice: half its spring energy per entry
+                    diag[D_ELASTIC] += 0.25 * (kn * delta * delta + ks * hist[i * maxnb + k][0] ** 2)
+                    if j > i:
+                        diag[D_CONTACTS] += 1.0
+                    ratio = delta / (2.0 * ti.min(ri, rj))
+                    if ratio > diag[D_MAX_OVERLAP]:
+                        diag[D_MAX_OVERLAP] = ratio
+                        diag[D_OV_I] = i
+                        diag[D_OV_J] = j
+            wbase = i * (MAX_WALLS_PER_STONE + 1)
+            for k in range(wn[wbase]):
+                wi = wn[wbase + k + 1]
+                wl = walls[wi]
+                q, valid = closest_point(ti.Vector([wl[0], wl[1], wl[2], wl[3]]), ti.cast(wl[4], ti.i32), x)
+                delta = ri - (q - x).norm()
+                if valid != 0 and delta > 0.0 and wl[5] > 0.5:
+                    diag[D_ELASTIC] += 0.5 * (kn * delta * delta + ks * wh[i * MAX_WALLS_PER_STONE + k][0] ** 2)
+                    diag[D_WALL_CONTACTS] += 1.0
+                    ratio = delta / (2.0 * ri)
+                    if ratio > diag[D_MAX_OVERLAP]:
+                        diag[D_MAX_OVERLAP] = ratio
+                        diag[D_OV_I] = i
+                        diag[D_OV_J] = -2.0 - wi  # walls as negative partners
+
+
+class _Arrays:
+    """The ndarrays of one stone set (reallocated when stones are added or removed).
+
+    Double-buffered quantities are pairs swapped on the host: ``st[cur]`` is the state,
+    ``nb[lst]`` etc. the current neighbour list.
+    """
+
+    PAIRS = ("st", "nb", "hist", "wn", "wh")
+    SINGLE = ("prop", "aux")
+
+    def __init__(self, n, n_walls, maxnb, ncell):
+        self.n, self.maxnb = n, maxnb
+        W = MAX_WALLS_PER_STONE
+        fv = lambda k: ti.types.vector(k, runtime.real())  # noqa: E731
+        a = lambda dt, *shape: runtime.ndarray("dem", dt, shape)  # noqa: E731
+        self.st = [a(fv(9), n), a(fv(9), n)]
+        self.prop = a(fv(4), n)
+        self.aux = a(fv(7), n)
+        self.nb = [a("i", n * (maxnb + 1)), a("i", n * (maxnb + 1))]
+        self.hist = [a(fv(2), n * maxnb), a(fv(2), n * maxnb)]
+        self.wn = [a("i", n * (W + 1)), a("i", n * (W + 1))]
+        self.wh = [a(fv(2), n * W), a(fv(2), n * W)]
+        self.walls = a(fv(6), max(n_walls, 1))
+        self.par = a("f", NPAR)
+        self.cells = a("i", 3, ncell + 1)
+        self.items = a("i", 2, n)
+        self.fdata = a("f", 1)
+        self.diag = np.zeros(N_DIAG, runtime.np_real())
+        self.count = 18
+
+    def zeros(self) -> dict:
+        """Blocks of this size, all zero (numpy; pairs stacked on a leading axis of 2)."""
+        f, i = runtime.np_real(), np.int32
+        n, m, w = self.n, self.maxnb, MAX_WALLS_PER_STONE
+        return dict(st=np.zeros((2, n, 9), f), prop=np.zeros((n, 4), f), aux=np.zeros((n, 7), f),
+                    nb=np.zeros((2, n * (m + 1)), i), hist=np.zeros((2, n * m, 2), f),
+                    wn=np.zeros((2, n * (w + 1)), i), wh=np.zeros((2, n * w, 2), f))
+
+    def get(self) -> dict:
+        out = {k: np.stack([x.to_numpy() for x in getattr(self, k)]) for k in self.PAIRS}
+        out.update({k: getattr(self, k).to_numpy() for k in self.SINGLE})
+        return out
+
+    def put(self, blocks: dict):
+        z = self.zeros()
+        for k in self.PAIRS:
+            for b in range(2):
+                getattr(self, k)[b].from_numpy(np.ascontiguousarray(blocks[k][b], dtype=z[k].dtype))
+        for k in self.SINGLE:
+            getattr(self, k).from_numpy(np.ascontiguousarray(blocks[k], dtype=z[k].dtype))
+
+    def release(self):
+        runtime.release_ndarrays("dem", self.count)
+
+
+class StoneModel:
+    """The stone model of a case: build, place stones, step, diagnose, save and restore.
+
+    Parameters
+    ----------
+    options : tisim.dem.options.StoneOptions
+    seed : int
+        Seed of the stone placement and grading (``numpy.random.default_rng``).
+    flow : object with ``sample`` (see :mod:`tisim.dem.forcing`), optional
+        Flow for the Morison forces; by default the case's ``[stones.flow]`` or none.
+
+    The model keeps its own clock (``time`` [s], float64 on the host) and step counter.
+    Fields are allocated by :meth:`set_stones` (called by :meth:`build`), never while stepping.
+    """
+
+    def __init__(self, options, seed: int = 1, flow=None):
+        self.options = options
+        self.rng = np.random.default_rng(seed)
+        self.seed = seed
+        self.flow = flow
+        self.dt = options.time_step()
+        self.dt_crit = _critical_dt(options)
+        self.skin = options.integration.skin * options.max_diameter
+        self.time = 0.0
+        self.step_count = 0
+        self.rebuilds = 0
+        self.preparation: dict = {}
+        self._a: _Arrays | None = None
+        self._n = 0
+        self._cur = 0
+        self._lst = 0
+        perm = [w.points for w in options.walls]
+        temp = [w.points for w in options.settle.temporary_walls] if options.settle else []
+        seg_p, skip_p = segments_from_polylines(perm)
+        seg_t, skip_t = segments_from_polylines(temp)
+        self._segments = np.concatenate([seg_p.reshape(-1, 4), seg_t.reshape(-1, 4)])
+        self._wall_skip = np.concatenate([skip_p, skip_t]).astype(np.int32)
+        self._wall_temporary = np.r_[np.zeros(len(seg_p), np.int32), np.ones(len(seg_t), np.int32)]
+        self._wall_active = np.ones(len(self._segments), np.int32)
+        fo = options.forces
+        self._buoyancy = BUOY[fo.buoyancy]
+        self._morison = 1 if fo.morison else 0
+        self._grid = grid_geometry(options.domain.x, options.domain.z, options.max_diameter + self.skin)
+
+    # ------------------------------------------------------------------ set-up
+    @property
+    def n(self) -> int:
+        return self._n
+
+    def critical_dt(self) -> float:
+        """Stable step limit [s] (see :func:`tisim.dem.contact.critical_dt`)."""
+        return self.dt_crit
+
+    def build(self):
+        """Place the stones of ``[stones.fill]`` (no settling; see :meth:`prepare`)."""
+        from .packing import fill_stones
+
+        pos, radius = fill_stones(self.options, self.rng)
+        self.set_stones(pos, radius)
+        return self
+
+    def prepare(self, log=None):
+        """Gravity deposition of ``[stones.settle]``: settle, trim, settle again."""
+        from .packing import prepare_section
+
+        if self.options.settle is not None:
+            prepare_section(self, log=log)
+        return self
+
+    def _make_flow(self):
+        if self.flow is not None or self.options.flow is None:
+            return self.flow
+        f = self.options.flow
+        self.flow = AnalyticFlow.from_options(f, self.options.forces.swl, self.options.forces.gravity)
+        return self.flow
+
+    def set_stones(self, pos, radius, fixed=None, vel=None, omega=None, theta=None):
+        """(Re)allocate the arrays for these stones [m, m/s, rad/s, rad] and load them; no contact history."""
+        pos = np.asarray(pos, dtype=float).reshape(-1, 2)
+        n = len(pos)
+        if n == 0:
+            raise StoneError("no stones to place: the fill region holds none (check stones.fill.region)")
+        radius = np.broadcast_to(np.asarray(radius, dtype=float), (n,)).copy()
+        if np.any(radius <= 0):
+            raise StoneError(f"stone radii must be positive; stone {int(np.argmin(radius))} has {radius.min():g} m")
+        if self._a is not None:
+            self._a.release()
+        self._make_flow()
+        self._serial = bool(runtime.is_cpu() and n < SERIAL_BELOW)
+        self._a = _Arrays(n, len(self._segments), self.options.integration.max_neighbours,
+                          self._grid[3] * self._grid[4])
+        self._n = n
+        mass = self.options.density * np.pi * radius ** 2
+        b = self._a.zeros()
+        vel = np.zeros((n, 2)) if vel is None else np.asarray(vel, float).reshape(n, 2)
+        for k in range(2):
+            b["st"][k][:, 0:2] = pos
+            b["st"][k][:, 2:4] = vel
+            b["st"][k][:, 4] = 0.0 if theta is None else theta
+            b["st"][k][:, 5] = 0.0 if omega is None else omega
+        b["prop"][:, 0] = radius
+        b["prop"][:, 1] = mass
+        b["prop"][:, 2] = 0.5 * mass * radius ** 2
+        b["prop"][:, 3] = 0 if fixed is None else np.asarray(fixed)
+        b["aux"][:, 0:2] = pos
+        b["aux"][:, 6] = self.options.forces.swl
+        self._a.put(b)
+        self._push_setup()
+        self._cur, self._lst = 0, 0
+        self.rebuild()
+        return self
+
+    def set_contact(self, **changes):
+        """Change contact-law options for the following steps (e.g. ``friction=0.1`` while packing);
+        ``set_contact()`` restores the case's values."""
+        from dataclasses import replace
+
+        self._contact = replace(self.options.contact, **changes)
+        if self._a is not None:
+            self._push_setup()
+
+    def _parameters(self) -> np.ndarray:
+        o = self.options
+        fo = o.forces
+        par = np.zeros(NPAR)
+        par[: law.N_PARAMS] = law.contact_parameters(getattr(self, "_contact", o.contact))
+        ca = (fo.inertia_coefficient - 1.0) if fo.added_mass else 0.0
+        par[B_G:B_RHOS + 1] = [fo.gravity, fo.water_density, fo.inertia_coefficient, fo.drag_coefficient, ca,
+                               fo.added_inertia_coefficient, fo.swl, o.density]
+        if self.flow is not None:
+            for slot, value in self.flow.parameters().items():
+                par[slot] = value
+        par[[H_X0, H_Z0, H_CELL, H_NCX, H_NCZ]] = self._grid
+        par[[P_XMIN, P_XMAX, P_ZMIN, P_ZMAX]] = [o.domain.x[0], o.domain.x[1], o.domain.z[0], o.domain.z[1]]
+        par[P_SKIN] = self.skin
+        return par
+
+    def _push_setup(self):
+        a = self._a
+        walls = np.zeros((max(len(self._segments), 1), 6))
+        nseg = len(self._segments)
+        walls[:nseg, :4] = self._segments
+        walls[:nseg, 4] = self._wall_skip
+        walls[:nseg, 5] = self._wall_active
+        a.walls.from_numpy(walls.astype(runtime.np_real()))
+        a.par.from_numpy(self._parameters().astype(runtime.np_real()))
+
+    def remove_temporary_walls(self):
+        """Drop the settling walls (``[stones.settle].temporary_walls``)."""
+        self._wall_active = np.where(self._wall_temporary == 1, 0, self._wall_active).astype(np.int32)
+        if self._a is not None:
+            self._push_setup()
+            self.rebuild()
+
+    @property
+    def active_walls(self) -> np.ndarray:
+        """Segments [W, 4] (x0, z0, x1, z1) currently active."""
+        return self._segments[self._wall_active == 1]
+
+    # ------------------------------------------------------------------ stepping
+    def rebuild(self):
+        """Rebuild the neighbour lists now (normally automatic)."""
+        new = 1 - self._lst
+        a = self._a
+        c, o = self._cur, self._lst
+        over = _rebuild(a.st[c], a.prop, a.aux, a.nb[o], a.hist[o], a.wn[o], a.wh[o], a.nb[new], a.hist[new],
+                        a.wn[new], a.wh[new], a.walls, a.par, a.cells, a.items, a.maxnb, self._serial)
+        self._lst = new
+        self.rebuilds += 1
+        if over > 0:
+            raise StoneError(
+                f"neighbour list overflow at t = {self.time:.6g} s (step {self.step_count}): {over} candidate "
+                f"contacts did not fit; raise stones.integration.max_neighbours "
+                f"(now {self.options.integration.max_neighbours}) or lower stones.integration.skin")
+
+    def step(self, dt: float | None = None):
+        """Advance one step of ``dt`` [s] (default: the model's step)."""
+        if dt is None:
+            dt = self.dt
+        elif dt > self.dt_crit:
+            raise StoneError(f"time step {dt:g} s is above the stable limit {self.dt_crit:.4g} s of the contact law")
+        every = self.options.integration.flow_update_every
+        update = 1 if self.step_count % every == 0 else 0
+        dmax = self._kernel_step(dt, update)
+        self._cur = 1 - self._cur
+        self.time += dt
+        self.step_count += 1
+        if not dmax <= 0.5 * self.skin:  # also when NaN
+            self.rebuild()
+
+    def _flow_args(self):
+        if self.flow is None:
+            return self._a.fdata, FLOW_NONE
+        data = self.flow.data()
+        return (self._a.fdata if data is None else data), self.flow.code
+
+    def _kernel_step(self, dt, update):
+        a = self._a
+        fdata, code = self._flow_args()
+        c, l = self._cur, self._lst
+        return _step(a.st[c], a.st[1 - c], a.prop, a.aux, a.nb[l], a.hist[l], a.wn[l], a.wh[l], a.walls, a.par,
+                     fdata, float(dt), self.time, update, a.maxnb, self._serial, self._buoyancy, self._morison, code)
+
+    def advance(self, n_steps: int, dt: float | None = None):
+        """Advance ``n_steps`` steps of ``dt`` [s] (in few kernel launches where the model is small)."""
+        n_steps = int(n_steps)
+        if not self._serial or n_steps < 4:
+            for _ in range(n_steps):
+                self.step(dt)
+            return
+        dt = self.dt if dt is None else dt
+        if dt > self.dt_crit:
+            raise StoneError(f"time step {dt:g} s is above the stable limit {self.dt_crit:.4g} s of the contact law")
+        a = self._a
+        fdata, code = self._flow_args()
+        while n_steps > 0:
+            c, l = self._cur, self._lst
+            r = _step_many(a.st[c], a.st[1 - c], a.prop, a.aux, a.nb[l], a.hist[l], a.wn[l], a.wh[l], a.walls,
+                           a.par, fdata, float(dt), self.time, min(n_steps, 100000), self.step_count,
+                           self.options.integration.flow_update_every, 0.5 * self.skin, a.maxnb,
+                           self._buoyancy, self._morison, code)
+            k, hit = divmod(r, 2)
+            for _ in range(k):
+                self.time += dt
+            self.step_count += k
+            n_steps -= k
+            if k % 2 == 1:
+                self._cur = 1 - self._cur
+            if hit:
+                self.rebuild()
+
+    # ------------------------------------------------------------------ reading
+    def state(self) -> dict:
+        """Current stones as numpy arrays: pos [N,2] m, vel [N,2] m/s, omega [N] rad/s, theta [N] rad,
+        radius [N] m, mass [N] kg/m, fixed [N]."""
+        st = self._a.st[self._cur].to_numpy().astype(float)
+        prop = self._a.prop.to_numpy().astype(float)
+        return dict(pos=st[:, 0:2].copy(), vel=st[:, 2:4] + st[:, 6:8], theta=st[:, 4].copy(), omega=st[:, 5] + st[:, 8],
+                    radius=prop[:, 0].copy(), mass=prop[:, 1].copy(), fixed=prop[:, 3].astype(np.int32))
+
+    def diagnostics(self) -> dict:
+        """Energies [J/m], momentum [kg m/s per m], largest overlap (fraction of the smaller
+        diameter) and speed [m/s], first NaN / out-of-domain stone (-1: none)."""
+        a = self._a
+        c, l = self._cur, self._lst
+        d = a.diag
+        _diagnostics(a.st[c], a.prop, a.nb[l], a.hist[l], a.wn[l], a.wh[l], a.walls, a.par, d, a.maxnb)
+        d = d.astype(float)
+        return dict(kinetic_energy=d[D_KE], rotational_energy=d[D_KE_ROT], potential_energy=d[D_PE],
+                    elastic_energy=d[D_ELASTIC], max_overlap=d[D_MAX_OVERLAP],
+                    overlap_pair=(int(d[D_OV_I]), int(d[D_OV_J])), max_speed=d[D_MAX_SPEED],
+                    fastest_stone=int(d[D_SPEED_I]), nan_stone=int(d[D_NAN_I]),
+                    outside_stone=int(d[D_OUT_I]), contacts=int(d[D_CONTACTS]),
+                    wall_contacts=int(d[D_WALL_CONTACTS]), momentum=(d[D_MOMENTUM_X], d[D_MOMENTUM_Z]))
+
+    def neighbour_pairs(self) -> np.ndarray:
+        """Pairs (i < j) in the current neighbour list, sorted [P, 2]."""
+        nb = self._a.nb[self._lst].to_numpy().reshape(self.n, -1)
+        pairs = [(i, j) for i in range(self.n) for j in nb[i, 1: nb[i, 0] + 1] if i < j]
+        return np.array(sorted(pairs), dtype=np.int64).reshape(-1, 2)
+
+    def check(self, guards) -> dict:
+        """Diagnostics; raises :class:`StoneError` naming the stone, step and time if a guard fails."""
+        d = self.diagnostics()
+        where = f"at t = {self.time:.6g} s (step {self.step_count})"
+        if d["nan_stone"] >= 0:
+            raise StoneError(f"NaN or Inf in the state of stone {d['nan_stone']} {where}")
+        if d["outside_stone"] >= 0:
+            s = d["outside_stone"]
+            x = self.state()["pos"][s]
+            o = self.options.domain
+            raise StoneError(f"stone {s} left the domain {where}: at ({x[0]:.4g}, {x[1]:.4g}) m, "
+                             f"domain x {list(o.x)}, z {list(o.z)} m")
+        if d["max_overlap"] > guards.max_overlap:
+            i, j = d["overlap_pair"]
+            other = f"stone {j}" if j >= 0 else f"wall segment {-j - 2}"
+            raise StoneError(f"overlap of stone {i} with {other} is {d['max_overlap']:.3g} of the diameter {where}, "
+                             f"above guards.max_overlap = {guards.max_overlap:g}: the step or stiffness is "
+                             f"too small for the impact (stones may pass through each other)")
+        if d["max_speed"] > guards.max_speed:
+            raise StoneError(f"runaway kinetic energy: stone {d['fastest_stone']} moves at {d['max_speed']:.4g} m/s "
+                             f"{where}, above guards.max_speed = {guards.max_speed:g} m/s")
+        return d
+
+    def initial_overlaps(self, tolerance: float) -> list[tuple[str, str, float]]:
+        """Stone-stone and stone-wall overlaps above ``tolerance`` x the smaller diameter, as
+        ("stone i", "stone j" | "wall segment w", overlap/diameter) (checked before a run)."""
+        from .walls import distance_to_polyline
+
+        s = self.state()
+        pos, rad = s["pos"], s["radius"]
+        out = []
+        for i, j in self.neighbour_pairs():
+            dist = np.linalg.norm(pos[j] - pos[i])
+            ratio = (rad[i] + rad[j] - dist) / (2 * min(rad[i], rad[j]))
+            if ratio > tolerance:
+                out.append((f"stone {i}", f"stone {j}", float(ratio)))
+        for w, seg in enumerate(self._segments):
+            if not self._wall_active[w]:
+                continue
+            ratio = (rad - distance_to_polyline(seg.reshape(2, 2), pos[:, 0], pos[:, 1])) / (2 * rad)
+            for i in np.nonzero(ratio > tolerance)[0]:
+                out.append((f"stone {i}", f"wall segment {w}", float(ratio[i])))
+        return out
+
+    # ------------------------------------------------------------------ checkpoint
+    def state_dict(self) -> dict:
+        """Everything needed to continue bit for bit: blocks, buffers, lists, history, clock, RNG."""
+        arrays = self._a.get()
+        arrays["wall_active"] = self._wall_active.copy()
+        scalars = dict(time=self.time, step_count=self.step_count, rebuilds=self.rebuilds, cur=self._cur,
+                       lst=self._lst, n=self.n, dt=self.dt)
+        return dict(arrays=arrays, scalars=scalars, rng=self.rng.bit_generator.state)
+
+    def load_state_dict(self, sd: dict):
+        """Restore a :meth:`state_dict` (reallocates the fields for its number of stones)."""
+        a = sd["arrays"]
+        self._wall_active = np.asarray(a["wall_active"], np.int32)
+        st, prop = np.asarray(a["st"]), np.asarray(a["prop"])
+        self.set_stones(st[int(sd["scalars"]["cur"])][:, 0:2], prop[:, 0])
+        self._restore(sd)
+        self.rng.bit_generator.state = sd["rng"]
+
+    def _restore(self, sd: dict):
+        a, s = sd["arrays"], sd["scalars"]
+        self._a.put(a)
+        self._wall_active = np.asarray(a["wall_active"], np.int32)
+        self._push_setup()
+        self._cur, self._lst = int(s["cur"]), int(s["lst"])
+        self.time, self.step_count, self.rebuilds = float(s["time"]), int(s["step_count"]), int(s["rebuilds"])
+        self.dt = float(s["dt"])
+
+    def warmup(self):
+        """Compile the step and diagnostics kernels without changing the state (a step, then undo)."""
+        sd = self.state_dict()
+        self._kernel_step(self.dt, 1)
+        self.diagnostics()
+        self._restore(sd)
+
+    def release(self):
+        """Free the Taichi fields of this model."""
+        if self._a is not None:
+            self._a.release()
+            self._a = None

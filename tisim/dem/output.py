@@ -1,0 +1,55 @@
+"""What the stone model writes: static arrays, state snapshots, diagnostics, frames."""
+from __future__ import annotations
+
+import numpy as np
+
+from ..render.frames import stone_frame
+
+SNAPSHOT_UNITS = {"pos": "m", "vel": "m/s", "omega": "rad/s", "theta": "rad"}
+DIAG_UNITS = {"kinetic_energy": "J/m", "rotational_energy": "J/m", "potential_energy": "J/m",
+              "elastic_energy": "J/m", "max_overlap": "fraction of diameter", "max_speed": "m/s",
+              "contacts": "", "wall_contacts": "", "step": ""}
+
+
+def write_static(writer, model):
+    s = model.state()
+    writer.write_array("stones/radius", s["radius"], "m")
+    writer.write_array("stones/mass", s["mass"], "kg/m", note="per metre width")
+    writer.write_array("stones/fixed", s["fixed"], "")
+    writer.write_array("stones/walls", model.active_walls, "m", columns="x0, z0, x1, z1")
+    writer.write_array("stones/initial_pos", s["pos"], "m")
+    o = model.options
+    writer.set_attrs("stones", time_step=model.dt, critical_time_step=model.critical_dt(), n_stones=model.n,
+                     diameter=o.diameter, density=o.density, domain_x=list(o.domain.x), domain_z=list(o.domain.z),
+                     coordinates="x horizontal (toward the shore), z up; per metre width",
+                     preparation=getattr(model, "preparation", {}))
+
+
+def write_snapshot(writer, model):
+    s = model.state()
+    writer.append("stones/snapshots", model.time, units=SNAPSHOT_UNITS,
+                  pos=s["pos"], vel=s["vel"], omega=s["omega"], theta=s["theta"])
+
+
+def write_diagnostics(writer, model, d):
+    writer.append("stones/diagnostics", model.time, units=DIAG_UNITS, step=np.int64(model.step_count),
+                  kinetic_energy=d["kinetic_energy"], rotational_energy=d["rotational_energy"],
+                  potential_energy=d["potential_energy"], elastic_energy=d["elastic_energy"],
+                  max_overlap=d["max_overlap"], max_speed=d["max_speed"], contacts=np.int64(d["contacts"]),
+                  wall_contacts=np.int64(d["wall_contacts"]))
+
+
+def frame_view(model, output):
+    """The view of every frame of a run: the case's, or the initial stones and walls."""
+    if output.frame_view:
+        return tuple(output.frame_view)
+    from ..render.frames import auto_view
+
+    s = model.state()
+    return auto_view(s["pos"], s["radius"], model.active_walls)
+
+
+def render_frame(path, model, output, view, initial_pos=None, title=""):
+    return stone_frame(path, model.state(), time=model.time, quantity=output.frame_color,
+                       segments=model.active_walls, view=view, width_px=output.frame_width_px, title=title,
+                       initial_pos=initial_pos)

@@ -1,0 +1,1 @@
+"""Diagnostics computed from model states: deposit geometry, budgets, damage."""
