@@ -153,3 +153,51 @@ def test_buoyancy_by_submerged_fraction():
     phi = submerged_fraction_numpy(z0, R, 0.0)
     want = (1000.0 * phi - 500.0) * vol * G / (500.0 * vol + 1000.0 * 0.2 * vol * phi)
     assert a == pytest.approx(want, rel=0.01), f"restoring acceleration {a:.4f}, closed form {want:.4f} m/s^2"
+
+
+def test_contact_history_survives_neighbour_rebuilds():
+    """A disc held on a 10 deg slope by friction and rolling resistance stays put even when the
+    neighbour lists are rebuilt every step: the tangential and rolling springs carry over."""
+    th = math.radians(10.0)
+    down = np.array([math.cos(th), -math.sin(th)])
+    n_up = np.array([math.sin(th), math.cos(th)])
+    m_disc = 2650 * math.pi * R * R
+    centre = n_up * (R - m_disc * G * math.cos(th) / 1e8)
+    m = stones([centre], R, walls=[{"points": [list(-5 * down), list(5 * down)]}],
+               contact={"friction": 0.5, "rolling_friction": 0.5, "restitution": 0.5})
+    m.advance(int(0.5 / m.dt))  # let the springs load
+    x0 = m.state()["pos"][0].copy()
+    for _ in range(int(0.5 / m.dt)):
+        m.step()
+        m.rebuild()
+    creep = np.linalg.norm(m.state()["pos"][0] - x0)
+    assert creep < 1e-6, f"disc crept {creep:.2e} m over 0.5 s with a rebuild every step: history lost"
+
+
+def test_neutrally_buoyant_stone_follows_the_wave():
+    """rho_s = rho: (m + m') dv/dt = rho C_M V Du/Dt + drag with C_M = 1 + C_a, so the stone's
+    acceleration equals the water's and it moves with the orbital velocity of a linear wave."""
+    from helpers import stone_options
+    from tisim.dem.model import StoneModel
+
+    over = dict(WATER, flow={"kind": "linear_wave", "height": 1.0, "period": 6.0, "depth": 10.0},
+                domain={"x": [-50.0, 50.0], "z": [-12.0, 5.0]})
+    over["forces"] = dict(WATER["forces"], buoyancy="swl")
+    m = StoneModel(stone_options(density=1000.0, **over), seed=1)
+    x0 = np.array([0.0, -5.0])
+    u0, w0, *_ = m._make_flow().sample_numpy(np.array([x0[0]]), np.array([x0[1]]), 0.0)
+    m.set_stones([x0], R, vel=np.array([[u0[0], w0[0]]]))
+    worst = 0.0
+    for _ in range(60):
+        m.advance(int(0.1 / m.dt))
+        s = m.state()
+        u, w, *_ = m.flow.sample_numpy(s["pos"][:, 0], s["pos"][:, 1], m.time)
+        worst = max(worst, np.hypot(s["vel"][0, 0] - u[0], s["vel"][0, 1] - w[0]))
+    amp = math.pi * 1.0 / 6.0 * math.cosh(linear_k(6.0, 10.0) * 5.0) / math.sinh(linear_k(6.0, 10.0) * 10.0)
+    assert worst < 0.02 * amp, f"stone-water velocity difference {worst:.4f} m/s, orbital amplitude {amp:.3f} m/s"
+
+
+def linear_k(T, h):
+    from tisim.dem.forcing import linear_wavenumber
+
+    return linear_wavenumber(T, h, 9.81)

@@ -117,19 +117,25 @@ def contact_parameters(contact) -> list[float]:
 
 
 @ti.func
-def contact_force(par: ti.template(), delta, vn, vt, dw, xi, mr, m_eff, i_eff, r_eff, mu, dt):
+def law_constants(par: ti.template()):
+    """The law's scalars read once per kernel (kept in registers across the contact loops)."""
+    return ti.Vector([par[P_KN], par[P_KS], par[P_ZETA], par[P_TDR], par[P_MUR], par[P_ZETA_R], par[P_CLIP]])
+
+
+@ti.func
+def contact_force(lc, delta, vn, vt, dw, xi, mr, m_eff, i_eff, r_eff, mu, dt):
     """One contact: returns (F_n, F_t, rolling torque on i, new xi, new rolling-spring torque).
 
-    delta: overlap > 0; vn, vt: normal and tangential relative velocity (v_rel . n, v_rel . t);
-    dw: relative rotation rate omega_i - omega_j; xi, mr: history (tangential displacement,
-    rolling-spring torque).
+    lc: :func:`law_constants`; delta: overlap > 0; vn, vt: normal and tangential relative velocity
+    (v_rel . n, v_rel . t); dw: relative rotation rate omega_i - omega_j; xi, mr: history
+    (tangential displacement, rolling-spring torque).
     """
-    kn = par[P_KN]
-    ks = par[P_KS]
-    eta_n = 2.0 * par[P_ZETA] * ti.sqrt(m_eff * kn)
-    eta_s = par[P_TDR] * eta_n
+    kn = lc[0]
+    ks = lc[1]
+    eta_n = 2.0 * lc[2] * ti.sqrt(m_eff * kn)
+    eta_s = lc[3] * eta_n
     fn = kn * delta - eta_n * vn
-    if par[P_CLIP] > 0.5:
+    if lc[6] > 0.5:
         fn = ti.max(fn, 0.0)
     cap = mu * ti.max(fn, 0.0)
     xi_new = xi + vt * dt
@@ -139,7 +145,7 @@ def contact_force(par: ti.template(), delta, vn, vt, dw, xi, mr, m_eff, i_eff, r
         xi_new = (ft - eta_s * vt) / ks
     m_roll = 0.0
     mr_new = 0.0
-    mur = par[P_MUR]
+    mur = lc[4]
     if mur > 0.0:
         kr = 2.25 * kn * mur * mur * r_eff * r_eff
         mr_new = mr - kr * dw * dt
@@ -148,5 +154,5 @@ def contact_force(par: ti.template(), delta, vn, vt, dw, xi, mr, m_eff, i_eff, r
             mr_new = ti.math.sign(mr_new) * mcap
             m_roll = mr_new
         else:
-            m_roll = mr_new - 2.0 * par[P_ZETA_R] * ti.sqrt(i_eff * kr) * dw
+            m_roll = mr_new - 2.0 * lc[5] * ti.sqrt(i_eff * kr) * dw
     return fn, ft, m_roll, xi_new, mr_new

@@ -66,7 +66,8 @@ B_SWL = 15  # still water level slot (model.py)
 
 @ti.func
 def sample_flow(kind: ti.template(), par: ti.template(), fdata: ti.template(), x, t):
-    """(u, Du/Dt, water level) at x, time t, for the flow ``kind`` (a compile-time constant)."""
+    """(u, Du/Dt, water level) at x, time t, for the flow ``kind`` (a compile-time constant).
+    Du/Dt is the material acceleration du/dt + (u . grad) u."""
     u = ti.Vector([0.0, 0.0])
     acc = ti.Vector([0.0, 0.0])
     eta = par[B_SWL]
@@ -77,10 +78,17 @@ def sample_flow(kind: ti.template(), par: ti.template(), fdata: ti.template(), x
         th = k * x[0] - w * t
         eta = swl + a * ti.cos(th)
         zr = ti.min(x[1] - swl, eta - swl) + h  # height above the bed, clamped at the surface
-        ch = ti.cosh(k * zr) / ti.sinh(k * h)
-        sh = ti.sinh(k * zr) / ti.sinh(k * h)
+        # cosh, sinh from exp (Taichi has tanh but no cosh/sinh); k*zr <= k*h stays small enough
+        e1, e2, eh = ti.exp(k * zr), ti.exp(-k * zr), ti.exp(k * h)
+        snh = 0.5 * (eh - 1.0 / eh)
+        ch = 0.5 * (e1 + e2) / snh
+        sh = 0.5 * (e1 - e2) / snh
         u = ti.Vector([a * w * ch * ti.cos(th), a * w * sh * ti.sin(th)])
-        acc = ti.Vector([a * w * w * ch * ti.sin(th), -a * w * w * sh * ti.cos(th)])
+        # Du/Dt = du/dt + (u . grad) u  (the material acceleration of the Morison inertia term)
+        ux, uz = -a * w * k * ch * ti.sin(th), a * w * k * sh * ti.cos(th)
+        wx, wz = a * w * k * sh * ti.cos(th), a * w * k * ch * ti.sin(th)
+        acc = ti.Vector([a * w * w * ch * ti.sin(th) + u[0] * ux + u[1] * uz,
+                         -a * w * w * sh * ti.cos(th) + u[0] * wx + u[1] * wz])
     return u, acc, eta
 
 
@@ -132,5 +140,8 @@ class AnalyticFlow:
         zr = np.minimum(z - self.swl, eta - self.swl) + h
         ch = np.cosh(k * zr) / np.sinh(k * h)
         sh = np.sinh(k * zr) / np.sinh(k * h)
-        return (a * w * ch * np.cos(th), a * w * sh * np.sin(th),
-                a * w * w * ch * np.sin(th), -a * w * w * sh * np.cos(th), eta)
+        u, wv = a * w * ch * np.cos(th), a * w * sh * np.sin(th)
+        ux, uz = -a * w * k * ch * np.sin(th), a * w * k * sh * np.cos(th)
+        wx, wz = a * w * k * sh * np.cos(th), a * w * k * ch * np.sin(th)
+        return (u, wv, a * w * w * ch * np.sin(th) + u * ux + wv * uz,
+                -a * w * w * sh * np.cos(th) + u * wx + wv * wz, eta)

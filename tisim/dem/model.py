@@ -38,7 +38,7 @@ import taichi as ti
 
 from .. import runtime
 from . import contact as law
-from .contact import contact_force, critical_dt as _critical_dt
+from .contact import contact_force, critical_dt as _critical_dt, law_constants
 from .forcing import FLOW_NONE, AnalyticFlow, sample_flow, submerged_fraction
 from .spatial_hash import H_CELL, H_NCX, H_NCZ, H_X0, H_Z0, cell_coords, grid_geometry, hash_build
 from .walls import closest_point, segments_from_polylines
@@ -149,14 +149,22 @@ def _one_step(si: ti.template(), so: ti.template(), prop: ti.template(), aux: ti
               hist: ti.template(), wn: ti.template(), wh: ti.template(), walls: ti.template(), par: ti.template(),
               fdata: ti.template(), dt, t, update_flow, maxnb: ti.template(), serial: ti.template(),
               nested: ti.template(), buoyancy: ti.template(), morison: ti.template(), flow: ti.template()):
-    """Advance state si -> so by dt; returns the largest displacement since the last rebuild.
-    ``nested``: called inside the serial multi-step loop (the stone loop is then serial anyway)."""
+    """Advance state si -> so by dt; returns 1 if a stone has moved more than half the skin since
+    the last rebuild (the lists must be rebuilt), else 0.  ``nested``: called inside the serial
+    multi-step loop (the stone loop is then serial anyway)."""
     n = si.shape[0]
-    dmax = 0.0
+    moved = 0
+    half_skin = 0.5 * par[P_SKIN]
     g = par[B_G]
     rho = par[B_RHO]
     mu = par[law.P_MU]
     mu_w = par[law.P_MU_WALL]
+    lc = law_constants(par)
+    swl = par[B_SWL]
+    c_m = par[B_CM]
+    c_d = par[B_CD]
+    c_a = par[B_CA]
+    c_i = par[B_CI] * rho / par[B_RHOS]
     if ti.static(not nested):
         ti.loop_config(serialize=serial)
     for i in range(n):
@@ -184,7 +192,6 @@ def _one_step(si: ti.template(), so: ti.template(), prop: ti.template(), aux: ti
                 d = ti.Vector([sj[0], sj[1]]) - xi
                 dist = d.norm()
                 rj = pj[0]
-                h = ti.Vector([0.0, 0.0])
                 delta = ri + rj - dist
                 if delta > 0.0 and dist > 0.0:
                     nrm = d / dist
@@ -197,12 +204,13 @@ def _one_step(si: ti.template(), so: ti.template(), prop: ti.template(), aux: ti
                         m_eff = mi * pj[1] / (mi + pj[1])
                         i_eff = ii * pj[2] / (ii + pj[2])
                     hk = hist[hbase + k]
-                    fn, ft, mroll, h0, h1 = contact_force(par, delta, vrel.dot(nrm), vrel.dot(tv), wi - wj,
+                    fn, ft, mroll, h0, h1 = contact_force(lc, delta, vrel.dot(nrm), vrel.dot(tv), wi - wj,
                                                           hk[0], hk[1], m_eff, i_eff, ri * rj / (ri + rj), mu, dt)
                     f += -fn * nrm + ft * tv
                     tq += ri * ft + mroll
-                    h = ti.Vector([h0, h1])
-                hist[hbase + k] = h
+                    hist[hbase + k] = ti.Vector([h0, h1])
+                elif hist[hbase + k][0] != 0.0 or hist[hbase + k][1] != 0.0:
+                    hist[hbase + k] = ti.Vector([0.0, 0.0])  # contact lost: forget its history
             wbase = i * (MAX_WALLS_PER_STONE + 1)
             whbase = i * MAX_WALLS_PER_STONE
             for k in range(wn[wbase]):
@@ -218,7 +226,7 @@ def _one_step(si: ti.template(), so: ti.template(), prop: ti.template(), aux: ti
                     tv = ti.Vector([-nrm[1], nrm[0]])
                     vrel = -vi - wi * ri * tv
                     hk = wh[whbase + k]
-                    fn, ft, mroll, h0, h1 = contact_force(par, delta, vrel.dot(nrm), vrel.dot(tv), wi,
+                    fn, ft, mroll, h0, h1 = contact_force(lc, delta, vrel.dot(nrm), vrel.dot(tv), wi,
                                                           hk[0], hk[1], mi, ii, ri, mu_w, dt)
                     f += -fn * nrm + ft * tv
                     tq += ri * ft + mroll
@@ -242,17 +250,17 @@ def _one_step(si: ti.template(), so: ti.template(), prop: ti.template(), aux: ti
                         aux[i] = a
                 phi = 0.0
                 if ti.static(buoyancy == 1):
-                    phi = 1.0 if xi[1] < par[B_SWL] else 0.0
+                    phi = 1.0 if xi[1] < swl else 0.0
                 else:
                     phi = submerged_fraction(xi[1], ri, a[6])
                 if ti.static(buoyancy != 0):
                     f[1] += rho * vol * g * phi
                 if ti.static(morison != 0):
                     rel = ti.Vector([a[2], a[3]]) - vi
-                    f += phi * (rho * par[B_CM] * vol * ti.Vector([a[4], a[5]])
-                                + 0.5 * rho * par[B_CD] * 2.0 * ri * rel.norm() * rel)
-                    madd = phi * rho * par[B_CA] * vol
-                    iadd = phi * par[B_CI] * rho / par[B_RHOS] * ii
+                    f += phi * (rho * c_m * vol * ti.Vector([a[4], a[5]])
+                                + 0.5 * rho * c_d * 2.0 * ri * rel.norm() * rel)
+                    madd = phi * rho * c_a * vol
+                    iadd = phi * c_i * ii
             acc_i = f / (mi + madd)
             alpha = tq / (ii + iadd)
             vn = ti.Vector([s[2], s[3]]) + dt * acc_i
@@ -269,15 +277,17 @@ def _one_step(si: ti.template(), so: ti.template(), prop: ti.template(), aux: ti
             s[8] = 0.5 * dt * alpha
             so[i] = s
             ax = aux[i]
-            ti.atomic_max(dmax, (xn - ti.Vector([ax[0], ax[1]])).norm())
-    return dmax
+            if (xn - ti.Vector([ax[0], ax[1]])).norm() > half_skin or not _finite(xn[0] + xn[1]):
+                # rare: an atomic max on every stone costs ~1 ms per step at 20k stones (contention)
+                ti.atomic_max(moved, 1)
+    return moved
 
 
 @ti.kernel
 def _step(si: V9, so: V9, prop: V4, aux: V7, nb: I1, hist: V2, wn: I1, wh: V2, walls: V6, par: F1, fdata: F1,
           dt: float, t: float, update_flow: ti.i32, maxnb: ti.template(), serial: ti.template(),
-          buoyancy: ti.template(), morison: ti.template(), flow: ti.template()) -> float:
-    """One step si -> so (one parallel loop over the stones); returns the largest displacement."""
+          buoyancy: ti.template(), morison: ti.template(), flow: ti.template()) -> ti.i32:
+    """One step si -> so (one parallel loop over the stones); returns 1 if the lists need a rebuild."""
     return _one_step(si, so, prop, aux, nb, hist, wn, wh, walls, par, fdata, dt, t, update_flow, maxnb, serial,
                      False, buoyancy, morison, flow)
 
@@ -285,10 +295,10 @@ def _step(si: V9, so: V9, prop: V4, aux: V7, nb: I1, hist: V2, wn: I1, wh: V2, w
 @ti.kernel
 def _step_many(si: V9, so: V9, prop: V4, aux: V7, nb: I1, hist: V2, wn: I1, wh: V2, walls: V6, par: F1,
                fdata: F1, dt: float, t0: float, n_steps: ti.i32, step0: ti.i32, flow_every: ti.i32,
-               max_disp: float, maxnb: ti.template(), buoyancy: ti.template(), morison: ti.template(),
+               maxnb: ti.template(), buoyancy: ti.template(), morison: ti.template(),
                flow: ti.template()) -> ti.i32:
     """Up to n_steps serial steps in one launch (buffers alternate si -> so -> si ...); stops after the
-    step on which a stone has moved more than ``max_disp`` since the last rebuild.  Returns the
+    step on which a stone has moved more than half the skin since the last rebuild.  Returns the
     2 x (steps done) + 1 if that stop was for the displacement.  For small stone counts, where a
     launch (~70 us here) costs more than a step."""
     done = 0
@@ -297,7 +307,7 @@ def _step_many(si: V9, so: V9, prop: V4, aux: V7, nb: I1, hist: V2, wn: I1, wh: 
     for s in range(n_steps):
         upd = 1 if (step0 + s) % flow_every == 0 else 0
         t = t0 + s * dt
-        d = 0.0
+        d = 0
         if s % 2 == 0:
             d = _one_step(si, so, prop, aux, nb, hist, wn, wh, walls, par, fdata, dt, t, upd, maxnb, True, True,
                           buoyancy, morison, flow)
@@ -305,7 +315,7 @@ def _step_many(si: V9, so: V9, prop: V4, aux: V7, nb: I1, hist: V2, wn: I1, wh: 
             d = _one_step(so, si, prop, aux, nb, hist, wn, wh, walls, par, fdata, dt, t, upd, maxnb, True, True,
                           buoyancy, morison, flow)
         done += 1
-        if not d <= max_disp:
+        if d != 0:
             hit = 1
             break
     return 2 * done + hit
@@ -620,11 +630,11 @@ class StoneModel:
             raise StoneError(f"time step {dt:g} s is above the stable limit {self.dt_crit:.4g} s of the contact law")
         every = self.options.integration.flow_update_every
         update = 1 if self.step_count % every == 0 else 0
-        dmax = self._kernel_step(dt, update)
+        moved = self._kernel_step(dt, update)
         self._cur = 1 - self._cur
         self.time += dt
         self.step_count += 1
-        if not dmax <= 0.5 * self.skin:  # also when NaN
+        if moved:
             self.rebuild()
 
     def _flow_args(self):
@@ -656,7 +666,7 @@ class StoneModel:
             c, l = self._cur, self._lst
             r = _step_many(a.st[c], a.st[1 - c], a.prop, a.aux, a.nb[l], a.hist[l], a.wn[l], a.wh[l], a.walls,
                            a.par, fdata, float(dt), self.time, min(n_steps, 100000), self.step_count,
-                           self.options.integration.flow_update_every, 0.5 * self.skin, a.maxnb,
+                           self.options.integration.flow_update_every, a.maxnb,
                            self._buoyancy, self._morison, code)
             k, hit = divmod(r, 2)
             for _ in range(k):

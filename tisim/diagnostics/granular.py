@@ -4,30 +4,24 @@ from __future__ import annotations
 import numpy as np
 
 
-def deposit_front(pos, radius, floor_z: float = 0.0, x_start: float | None = None) -> float:
-    """x of the front of the contiguous deposit on the floor [m].
+def deposit_front(pos, radius, floor_z: float = 0.0, gap_diameters: float = 2.0) -> float:
+    """x of the front of the main deposit [m].
 
-    Stones touching the floor (bottom within 0.1 r of it) are sorted by x from ``x_start``
-    (default: the leftmost); the front is the right edge of the last stone reached without a
-    gap wider than one diameter.  Stones thrown ahead of the deposit do not count.
+    Stones are taken in order of x; the front is the right edge of the last stone reached
+    without an empty stretch of x wider than ``gap_diameters`` largest diameters.  A few
+    stones thrown or rolled ahead of the deposit do not count.
     """
     pos = np.asarray(pos, float)
     radius = np.broadcast_to(np.asarray(radius, float), (len(pos),))
-    on_floor = pos[:, 1] - radius < floor_z + 0.1 * radius
-    xs = np.sort(pos[on_floor, 0])
-    rs = radius[on_floor][np.argsort(pos[on_floor, 0])]
-    if len(xs) == 0:
+    if len(pos) == 0:
         return float("nan")
-    if x_start is not None:
-        keep = xs >= x_start - 2 * rs.max()
-        xs, rs = xs[keep], rs[keep]
-    dmax = 2.0 * radius.max()
-    front = xs[0] + rs[0]
-    for x, r in zip(xs[1:], rs[1:]):
-        if x - r - front > dmax:
-            break
-        front = max(front, x + r)
-    return float(front)
+    order = np.argsort(pos[:, 0], kind="stable")
+    left = pos[order, 0] - radius[order]
+    right = pos[order, 0] + radius[order]
+    reach = np.maximum.accumulate(right)
+    gaps = left[1:] - reach[:-1]
+    big = np.nonzero(gaps > gap_diameters * 2.0 * radius.max())[0]
+    return float(reach[big[0]] if len(big) else reach[-1])
 
 
 def deposit_height(pos, radius, x0: float, x1: float) -> float:

@@ -1,0 +1,90 @@
+"""Error against run time for the stone model (work-precision), written as markdown tables.
+
+* Restitution: one impact (wall, and head-on pair) at target e = 0.1, 0.5, 0.9; error of the
+  measured e against the target for steps of 0.2 ... 0.005 x the critical step, with the wall
+  time of the impact.
+* Column collapse (packaged case, a ~ 2): runout (L_inf - L_i)/L_i for steps of 0.2 ... 0.025
+  x critical; error against the finest step, with wall time.
+
+    python benchmarks/dem_accuracy.py [--out docs/dem_accuracy.md] [--quick]
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+
+
+def restitution_table(fractions):
+    sys.path.insert(0, str(HERE.parent / "tests"))
+    from test_dem_contact import rebound  # the tests' impact set-up, so table and tests agree
+
+    rows = []
+    for e in (0.1, 0.5, 0.9):
+        for fr in fractions:
+            t0 = time.perf_counter()
+            w = rebound(e, dt_fraction=fr)
+            tw = time.perf_counter() - t0
+            t0 = time.perf_counter()
+            p = rebound(e, pair=True, dt_fraction=fr)
+            tp = time.perf_counter() - t0
+            rows.append((e, fr, w, 100 * (w / e - 1), tw, p, 100 * (p / e - 1), tp))
+    lines = ["| target e | dt / dt_crit | wall: e | error | wall time | pair: e | error | wall time |",
+             "|---|---|---|---|---|---|---|---|"]
+    for e, fr, w, ew, tw, p, ep, tp in rows:
+        lines.append(f"| {e} | {fr} | {w:.4f} | {ew:+.2f} % | {1e3 * tw:.0f} ms | {p:.4f} | {ep:+.2f} % | {1e3 * tp:.0f} ms |")
+    return "\n".join(lines)
+
+
+def collapse_table(fractions, quick=False):
+    from tisim.diagnostics.granular import deposit_front
+    from tisim.scene import Scene
+
+    rows = []
+    for fr in fractions:
+        over = {"stones": {"integration": {"dt_fraction": fr}}}
+        scene = Scene.from_case("column_collapse", quick=quick, overrides=over).build()
+        m = scene.stones
+        m.prepare()
+        s0 = m.state()
+        L0 = deposit_front(s0["pos"], s0["radius"])
+        H0 = float((s0["pos"][:, 1] + s0["radius"]).max())
+        t0 = time.perf_counter()
+        m.advance(int(round(scene.options.run.end_time / m.dt)))
+        wall = time.perf_counter() - t0
+        s1 = m.state()
+        rows.append((fr, m.dt, H0 / L0, (deposit_front(s1["pos"], s1["radius"]) - L0) / L0, wall, m.n))
+        scene.release()
+    ref = rows[-1][3]
+    lines = ["| dt / dt_crit | dt (s) | a = H_i/L_i | runout (L_inf - L_i)/L_i | difference from finest | wall time (run) |",
+             "|---|---|---|---|---|---|"]
+    for fr, dt, a, ro, wall, n in rows:
+        lines.append(f"| {fr} | {dt:.3g} | {a:.2f} | {ro:.3f} | {100 * (ro / ref - 1):+.1f} % | {wall:.1f} s ({n} stones) |")
+    return "\n".join(lines)
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--out", default=None)
+    p.add_argument("--quick", action="store_true")
+    a = p.parse_args(argv)
+    import tisim
+
+    info = tisim.init()
+    fr_e = [0.2, 0.1, 0.05] if a.quick else [0.2, 0.1, 0.05, 0.02, 0.01, 0.005]
+    fr_c = [0.2, 0.1] if a.quick else [0.2, 0.1, 0.05, 0.025]
+    text = (f"Machine: {info.device}, arch {info.arch}, float{info.precision}.\n\n"
+            "### Restitution of one impact\n\n" + restitution_table(fr_e) +
+            "\n\n### Column collapse runout (packaged case)\n\n" + collapse_table(fr_c, a.quick) + "\n")
+    print(text)
+    if a.out:
+        Path(a.out).write_text(text)
+
+
+if __name__ == "__main__":
+    main()
