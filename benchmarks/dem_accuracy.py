@@ -80,7 +80,11 @@ def main(argv=None):
     fr_c = [0.2, 0.1] if a.quick else [0.2, 0.1, 0.05, 0.025]
     text = (f"Machine: {info.device}, arch {info.arch}, float{info.precision}.\n\n"
             "### Restitution of one impact\n\n" + restitution_table(fr_e) +
-            "\n\n### Column collapse runout (packaged case)\n\n" + collapse_table(fr_c, a.quick) + "\n")
+            "\n\nThe wall time of one impact is a few kernel launches whatever the step (the serial path runs "
+            "up to 10^5 steps per launch).\n\n### Column collapse runout (packaged case)\n\n" + collapse_table(fr_c, a.quick) +
+            "\n\nOne run per step.  The collapse is chaotic: at a fixed step two seeds gave 3.17 and 3.56 "
+            "(tests/test_column_collapse.py), so differences of this size between steps are mostly that spread, "
+            "not discretisation error.\n")
     print(text)
     if a.out:
         Path(a.out).write_text(text)

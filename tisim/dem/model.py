@@ -44,7 +44,7 @@ from .spatial_hash import H_CELL, H_NCX, H_NCZ, H_X0, H_Z0, cell_coords, grid_ge
 from .walls import closest_point, segments_from_polylines
 
 MAX_WALLS_PER_STONE = 6
-SERIAL_BELOW = 3000  # stones: below this one thread beats the ~100 us parallel dispatch measured here
+SERIAL_BELOW = 8000  # stones: below this one thread (multi-step launches) beats two here (benchmarks/)
 
 # parameter slots: contact law 0-8 (contact.P_*), body forces 9-16, flow 17-22 (forcing.F_*),
 # hash grid 23-27 (spatial_hash.H_*), domain 28-31, skin 32
@@ -74,6 +74,18 @@ def _finite(s):
 
 
 # ---------------------------------------------------------------------- neighbour list
+@ti.func
+def _add_entry(lst: ti.template(), hist: ti.template(), lst_old: ti.template(), hist_old: ti.template(),
+               base, hbase, slot, partner):
+    """Put ``partner`` in slot ``slot`` of a stone's new list, with its history from the old list (or none)."""
+    h = ti.Vector([0.0, 0.0])
+    for q in range(lst_old[base]):
+        if lst_old[base + q + 1] == partner:
+            h = hist_old[hbase + q]
+    lst[base + slot + 1] = partner
+    hist[hbase + slot] = h
+
+
 @ti.kernel
 def _rebuild(st: V9, prop: V4, aux: V7, nb_old: I1, hist_old: V2, wn_old: I1, wh_old: V2,
              nb: I1, hist: V2, wn: I1, wh: V2, walls: V6, par: F1, cells: ND, items: ND,
@@ -107,12 +119,7 @@ def _rebuild(st: V9, prop: V4, aux: V7, nb_old: I1, hist_old: V2, wn_old: I1, wh
                             d = ti.Vector([st[j][0], st[j][1]]) - xi
                             if d.norm() < ri + prop[j][0] + skin:
                                 if cnt < maxnb:
-                                    h = ti.Vector([0.0, 0.0])
-                                    for q in range(nb_old[base]):
-                                        if nb_old[base + q + 1] == j:
-                                            h = hist_old[hbase + q]
-                                    nb[base + cnt + 1] = j
-                                    hist[hbase + cnt] = h
+                                    _add_entry(nb, hist, nb_old, hist_old, base, hbase, cnt, j)
                                     cnt += 1
                                 else:
                                     overflow += 1
@@ -126,12 +133,7 @@ def _rebuild(st: V9, prop: V4, aux: V7, nb_old: I1, hist_old: V2, wn_old: I1, wh
                 q, valid = closest_point(seg, 0, xi)
                 if (q - xi).norm() < ri + skin:
                     if wc < MAX_WALLS_PER_STONE:
-                        h = ti.Vector([0.0, 0.0])
-                        for s in range(wn_old[wbase]):
-                            if wn_old[wbase + s + 1] == w:
-                                h = wh_old[whbase + s]
-                        wn[wbase + wc + 1] = w
-                        wh[whbase + wc] = h
+                        _add_entry(wn, wh, wn_old, wh_old, wbase, whbase, wc, w)
                         wc += 1
                     else:
                         overflow += 1
@@ -535,7 +537,8 @@ class StoneModel:
         if self._a is not None:
             self._a.release()
         self._make_flow()
-        self._serial = bool(runtime.is_cpu() and n < SERIAL_BELOW)
+        threads = runtime.info().threads
+        self._serial = bool(runtime.is_cpu() and (n < SERIAL_BELOW or threads == 1))
         self._a = _Arrays(n, len(self._segments), self.options.integration.max_neighbours,
                           self._grid[3] * self._grid[4])
         self._n = n
