@@ -45,3 +45,12 @@ def test_quick_run_writes_results_frames_and_animation(tmp_path):
     r = tisim("render", str(tmp_path / "cc" / "result.h5"))
     assert r.returncode == 0, r.stderr[-2000:]
     assert (tmp_path / "cc" / "replay" / "animation.gif").exists()
+
+
+def test_flume_scene_quick_run(tmp_path):
+    r = tisim("run", "dam_break", "--quick", "--out", str(tmp_path / "db"))
+    assert r.returncode == 0, r.stderr[-2000:]
+    with h5py.File(tmp_path / "db" / "result.h5") as f:
+        assert f.attrs["status"] == "finished"
+        assert f["flume/snapshots/F"].shape[0] >= 3
+    assert (tmp_path / "db" / "animation.gif").exists()

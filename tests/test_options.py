@@ -53,7 +53,7 @@ def test_missing_sections_and_unknown_section():
     assert err.value.problems == ["stone: unknown key; did you mean 'stones'?"]
     with pytest.raises(CaseError) as err:
         load_case("[run]\nend_time = 1.0\n")
-    assert err.value.problems == ["the case declares no model: add a [stones] section"]
+    assert err.value.problems == ["the case declares no model: add a [flume] or a [stones] section"]
     with pytest.raises(CaseError) as err:
         load_case("[run]\nend_time = 1.0\n[stones]\ndiameter = 0.3\n")
     assert err.value.problems == [

@@ -109,10 +109,24 @@ def test_restart_reproduces_the_uninterrupted_run(tmp_path):
 
 def test_a_stone_case_allocates_nothing_for_parts_it_does_not_declare():
     before = runtime.allocated_fields()
+    flume_before = runtime.allocated_fields("flume")
+    dem_before = runtime.allocated_fields("dem")
     scene = Scene.from_case(SMALL)
     assert runtime.allocated_fields() == before, "validation allocates nothing"
     scene.build()
-    assert runtime.allocated_fields("dem") > 0
-    assert runtime.allocated_fields("flume") == 0, "no flume declared: no flume field"
+    assert runtime.allocated_fields("dem") > dem_before
+    assert runtime.allocated_fields("flume") == flume_before, "no flume declared: no flume field"
     assert set(scene.models) == {"stones"}
+    scene.release()
+
+
+def test_a_flume_case_allocates_no_stone_fields():
+    from test_flume_parts import SMALL as FLUME
+
+    dem_before = runtime.allocated_fields("dem")
+    flume_before = runtime.allocated_fields("flume")
+    scene = Scene.from_case(FLUME).build()
+    assert set(scene.models) == {"flume"}
+    assert runtime.allocated_fields("flume") > flume_before
+    assert runtime.allocated_fields("dem") == dem_before, "no stones declared: no stone field"
     scene.release()

@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Optional
 
 from .dem.options import StoneOptions
+from .flume.options import FlumeOptions
 from .options import (REQUIRED, CaseError, GuardOptions, OutputOptions, RunOptions, opt, parse, read_toml,
                       section, to_dict)
 
@@ -21,15 +22,18 @@ class CaseOptions:
     run: RunOptions = opt(REQUIRED, doc="run length and progress")
     output: OutputOptions = section(OutputOptions)
     guards: GuardOptions = section(GuardOptions)
+    flume: Optional[FlumeOptions] = opt(None, doc="the porous-body VOF wave flume")
     stones: Optional[StoneOptions] = opt(None, doc="the stone model (DEM)")
 
     def check(self):
-        if self.stones is None:
-            yield "the case declares no model: add a [stones] section"
+        if self.stones is None and self.flume is None:
+            yield "the case declares no model: add a [flume] or a [stones] section"
+        if self.stones is not None and self.flume is not None:
+            yield "[flume] and [stones] together need the flume-stone coupler, which this version does not have yet"
 
     @property
     def models(self) -> list[str]:
-        return [name for name in ("stones",) if getattr(self, name) is not None]
+        return [name for name in ("flume", "stones") if getattr(self, name) is not None]
 
 
 @dataclass(frozen=True)

@@ -304,6 +304,8 @@ class OutputOptions:
     frames_every: float = opt(0.0, unit="s", ge=0.0, doc="PNG frames every this simulated time (0: none)")
     frame_color: str = opt("speed", choices=("speed", "radius", "displacement", "omega", "fixed", "none"),
                            doc="quantity the discs are coloured by")
+    frame_field: str = opt("F", choices=("F", "p", "speed", "porosity"), doc="flume field shown in frames")
+    frame_vectors: bool = opt(True, doc="velocity vectors on flume frames")
     frame_view: tuple[float, ...] = opt((), unit="m", doc="x_min, x_max, z_min, z_max of frames (empty: the stones' extent)")
     frame_width_px: int = opt(960, ge=64, le=8192, doc="frame width in pixels")
     animation: str = opt("gif", choices=("gif", "mp4", "none"), doc="animation made from the frames at the end")
@@ -323,5 +325,5 @@ class GuardOptions:
 
     check_every: int = opt(50, ge=1, doc="steps between guard checks")
     max_overlap: float = opt(0.1, gt=0.0, lt=1.0, doc="largest allowed overlap, as a fraction of the smaller diameter of the pair")
-    max_speed: float = opt(50.0, unit="m/s", gt=0.0, doc="largest allowed stone speed (runaway kinetic energy)")
+    max_speed: float = opt(50.0, unit="m/s", gt=0.0, doc="largest allowed stone or water speed (runaway kinetic energy)")
     initial_overlap: float = opt(0.02, ge=0.0, lt=1.0, doc="largest overlap allowed in the initial state, as a fraction of the smaller diameter")

@@ -16,6 +16,7 @@ class Scene:
         self.case = case
         self.options = case.options
         self.stones = None
+        self.flume = None
 
     @classmethod
     def from_case(cls, source, quick: bool = False, overrides: dict | None = None) -> "Scene":
@@ -26,6 +27,10 @@ class Scene:
         """Allocate the declared models (and place the initial stones unless ``place=False``)."""
         runtime.ensure_init()
         o = self.options
+        if o.flume is not None:
+            from .flume.model import FlumeModel
+
+            self.flume = FlumeModel(o.flume)
         if o.stones is not None:
             from .dem.model import StoneModel
 
@@ -42,7 +47,7 @@ class Scene:
 
     @property
     def models(self) -> dict:
-        return {k: v for k, v in (("stones", self.stones),) if v is not None}
+        return {k: v for k, v in (("flume", self.flume), ("stones", self.stones)) if v is not None}
 
     @property
     def primary(self):
@@ -56,3 +61,4 @@ class Scene:
         for m in self.models.values():
             m.release()
         self.stones = None
+        self.flume = None

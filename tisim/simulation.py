@@ -137,7 +137,11 @@ class Simulation:
             "checkpoint_wall": EveryWall(o.checkpoint_wall_every) if o.checkpoint_wall_every > 0 else None,
             "diagnostics": EverySteps(o.diagnostics_every),
             "guards": EverySteps(self.options.guards.check_every),
+            "probes": None,
         }
+        every = getattr(getattr(self.model, "options", None), "probe_every", 0.0)
+        if every and every > 0:
+            self.sched["probes"] = EveryTime(every)
 
     # ------------------------------------------------------------------ properties
     @property
@@ -158,9 +162,13 @@ class Simulation:
 
     # ------------------------------------------------------------------ set-up
     def _adapter(self):
-        from .dem import output as dem_output
+        from .flume.model import FlumeModel
 
-        return dem_output
+        if isinstance(self.model, FlumeModel):
+            from .flume import output
+        else:
+            from .dem import output
+        return output
 
     def prepare(self):
         """Gravity deposition and the checks made before t = 0 (idempotent)."""
@@ -169,21 +177,14 @@ class Simulation:
         t0 = _time.perf_counter()
         if not self._restarted:
             self.scene.prepare(log=self.log)
-            bad = self.model.initial_overlaps(self.options.guards.initial_overlap)
-            if bad:
-                listed = "; ".join(f"{a} with {b}: {r:.3g}" for a, b, r in bad[:10])
-                more = f"; and {len(bad) - 10} more" if len(bad) > 10 else ""
-                raise SimulationError(
-                    f"{len(bad)} overlaps above guards.initial_overlap = {self.options.guards.initial_overlap:g} "
-                    f"of the smaller diameter before the run (overlap/diameter): {listed}{more}")
+            check = getattr(self.model, "pre_run_problems", None)
+            problems = check(self.options.guards) if check else []
+            if problems:
+                raise SimulationError("; ".join(problems))
         self.wall_prepare = _time.perf_counter() - t0
-        self._initial_pos = self.model.state()["pos"]
-        if self._restarted and self.result_path is not None and self.result_path.exists():
-            from .io.results import open_results
-
-            with open_results(self.result_path) as res:
-                if "stones/initial_pos" in res:
-                    self._initial_pos = res["stones/initial_pos"][...]
+        previous = self.result_path if (self._restarted and self.result_path is not None
+                                        and self.result_path.exists()) else None
+        self._initial_pos = self._adapter().initial_reference(self.model, previous)
         self._view = self._view_restart or self._adapter().frame_view(self.model, self.options.output)
         self._prepared = True
 
@@ -215,6 +216,15 @@ class Simulation:
         """Run the outputs due now."""
         ad = self._adapter()
         t, n = self.time, self.steps
+        probes = getattr(self.model, "probes", None)
+        if probes is not None and probes.n:
+            # the schedule is always asked (it must move on), then the sample taken once per step
+            due = self.sched["probes"] is None or self.sched["probes"].due(t, n, 0.0)
+            if (due or force_all) and n != getattr(self, "_last_probe", -1):
+                probes.sample(self.model)
+                self._last_probe = n
+            if force_all or len(probes.buffer) >= 500:
+                probes.flush(self.writer)
         wall = _time.perf_counter() - self._wall0
         s = self.sched
         diag = None
@@ -257,6 +267,16 @@ class Simulation:
         """Up to ``max_steps`` steps, stopping at the next output event; then fire what is due."""
         t, dt = self.time, self.model.dt
         t_evt = self._next_event(self._t_end)
+        if self.model.variable_dt:  # one step, stretched or split so that it lands on the event
+            rem = t_evt - t
+            if rem <= dt * (1.0 + 1e-9):
+                dt = rem
+            elif rem < 2.0 * dt:
+                dt = 0.5 * rem
+            if dt > 1e-12 * max(self.model.dt, 1e-300):
+                self.model.step(dt)
+            self._fire()
+            return
         n = int(math.floor((t_evt - t) / dt * (1.0 + 1e-12)))
         for s in self.sched.values():
             if isinstance(s, EverySteps):
@@ -318,8 +338,9 @@ class Simulation:
             if isinstance(exc, (SimulationError,)):
                 raise
             from .dem.model import StoneError
+            from .flume.model import FlumeError
 
-            if isinstance(exc, StoneError):
+            if isinstance(exc, (StoneError, FlumeError)):
                 raise SimulationError(message) from exc
             raise
         finally:
@@ -330,13 +351,15 @@ class Simulation:
                           self.out_dir, self.result_path, list(self.frames), anim, message)
 
     def _describe(self) -> str:
-        m = self.model
-        return f"{m.n} stones, dt = {m.dt:.4g} s (critical {m.critical_dt():.4g} s)"
+        return self.model.describe()
 
     def _record_failure(self, exc):
         if self.writer is None:
             return
         try:
+            probes = getattr(self.model, "probes", None)
+            if probes is not None:
+                probes.flush(self.writer)
             self._adapter().write_snapshot(self.writer, self.model)
             self.writer.set_attrs("/", failed_time=self.time, failed_step=self.steps)
         except Exception:  # noqa: BLE001 - a broken state must not hide the original error

@@ -498,9 +498,24 @@ class StoneModel:
     def n(self) -> int:
         return self._n
 
+    variable_dt = False
+
     def critical_dt(self) -> float:
         """Stable step limit [s] (see :func:`tisim.dem.contact.critical_dt`)."""
         return self.dt_crit
+
+    def describe(self) -> str:
+        return f"{self.n} stones, dt = {self.dt:.4g} s (critical {self.dt_crit:.4g} s)"
+
+    def pre_run_problems(self, guards) -> list[str]:
+        """Problems of the initial state that forbid the run (overlaps beyond guards.initial_overlap)."""
+        bad = self.initial_overlaps(guards.initial_overlap)
+        if not bad:
+            return []
+        listed = "; ".join(f"{a} with {b}: {r:.3g}" for a, b, r in bad[:10])
+        more = f"; and {len(bad) - 10} more" if len(bad) > 10 else ""
+        return [f"{len(bad)} overlaps above guards.initial_overlap = {guards.initial_overlap:g} "
+                f"of the smaller diameter before the run (overlap/diameter): {listed}{more}"]
 
     def build(self):
         """Place the stones of ``[stones.fill]`` (no settling; see :meth:`prepare`)."""

@@ -11,6 +11,17 @@ DIAG_UNITS = {"kinetic_energy": "J/m", "rotational_energy": "J/m", "potential_en
               "contacts": "", "wall_contacts": "", "step": ""}
 
 
+def initial_reference(model, previous_result=None):
+    """Positions displacements are measured from: the initial ones (from the results file on a restart)."""
+    if previous_result is not None:
+        from ..io.results import open_results
+
+        with open_results(previous_result) as res:
+            if "stones/initial_pos" in res:
+                return res["stones/initial_pos"][...]
+    return model.state()["pos"]
+
+
 def write_static(writer, model):
     s = model.state()
     writer.write_array("stones/radius", s["radius"], "m")

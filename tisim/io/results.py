@@ -74,6 +74,27 @@ class ResultsWriter:
             ds[k] = value
         self.f.flush()
 
+    def append_many(self, group: str, times, units: dict | None = None, **arrays):
+        """Append several rows at once (times [R], each array [R, ...])."""
+        g = self.f.require_group(group)
+        units = units or {}
+        items = {"time": np.asarray(times, dtype=np.float64)}
+        items.update({k: np.asarray(v) for k, v in arrays.items()})
+        rows = len(items["time"])
+        if rows == 0:
+            return
+        for name, value in items.items():
+            if name not in g:
+                row_shape = value.shape[1:]
+                g.create_dataset(name, shape=(0,) + row_shape, maxshape=(None,) + row_shape, dtype=value.dtype,
+                                 chunks=(max(1, min(4096, int(2 ** 20 // max(value[0].nbytes, 1)))),) + row_shape)
+                g[name].attrs["units"] = "s" if name == "time" else units.get(name, "")
+            ds = g[name]
+            k = ds.shape[0]
+            ds.resize(k + rows, axis=0)
+            ds[k:] = value
+        self.f.flush()
+
     def truncate_after(self, time: float, eps: float = 1e-9):
         """Drop rows later than ``time`` in every record (used when restarting from a checkpoint)."""
         def visit(name, obj):

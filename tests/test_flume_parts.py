@@ -1,0 +1,117 @@
+"""Flume building blocks: polygons -> porosity, the pressure preconditioner, probes, results,
+frames, restart."""
+import numpy as np
+import pytest
+
+from tisim.flume.geometry import build_porosity, initial_water
+from tisim.flume.model import FlumeModel
+from tisim.flume.options import FlumeOptions
+from tisim.grid import Grid
+from tisim.io.results import open_results
+from tisim.options import parse
+from tisim.scene import Scene
+from tisim.simulation import Simulation
+
+
+def options(**kw):
+    base = dict(x=[0.0, 4.0], z=[0.0, 2.0], dx=1.0, dz=0.5, water={"level": 1.0})
+    base.update(kw)
+    return parse(FlumeOptions, base)
+
+
+def test_partial_cells_take_area_and_length_fractions():
+    # a triangle cutting cell (1, 1) [x 1-2, z 0.5-1.0] along its diagonal; a porous block over column 3
+    o = options(obstacles=[{"polygon": [[1.0, 0.5], [2.0, 0.5], [2.0, 1.0]]}],
+                porous=[{"polygon": [[3.0, 0.0], [4.0, 0.0], [4.0, 0.75], [3.0, 0.75]], "porosity": 0.4,
+                         "inertia_coefficient": 1.2}])
+    g = Grid.covering(o.x, o.z, o.dx, o.dz)
+    p = build_porosity(g, o)
+    assert p.gv[1, 1] == pytest.approx(0.5), "half the cell is solid"
+    assert p.gx[2, 1] == pytest.approx(0.0), "its right face lies on the obstacle"
+    assert p.gz[1, 1] == pytest.approx(0.0) and p.gz[1, 2] == pytest.approx(1.0)
+    # porous: gamma = V2 + (1 - V2) V1 with V2 the clear fraction (CADMAS): cell (3, 1) is half rubble
+    assert p.gv[3, 0] == pytest.approx(0.4)
+    assert p.gv[3, 1] == pytest.approx(0.5 + 0.5 * 0.4)
+    assert p.cm[3, 1] == pytest.approx(1.2) and p.cm[0, 0] == 0.0
+    F = initial_water(g, o)
+    assert F[1, 1] == pytest.approx(1.0), "the open half below the water level is full"
+    assert F[0, 2] == pytest.approx(0.0) and F[0, 1] == pytest.approx(1.0)
+
+
+def test_multigrid_preconditioner_beats_jacobi():
+    """The same dam-break step: the z-line multigrid V-cycle needs far fewer CG iterations."""
+    its = {}
+    for pre in ("multigrid", "jacobi"):
+        m = FlumeModel(parse(FlumeOptions, dict(x=[0.0, 0.4], z=[0.0, 0.15], dx=0.0025, dz=0.0025,
+                                                water={"regions": [[[0, 0], [0.06, 0], [0.06, 0.12], [0, 0.12]]]},
+                                                solver={"preconditioner": pre, "max_iterations": 5000})))
+        m.step()
+        its[pre] = m.iterations
+    assert its["multigrid"] * 5 < its["jacobi"], f"iterations: {its}"
+
+
+SMALL = '''
+[run]
+end_time = 0.06
+progress = "none"
+[output]
+state_every = 0.02
+frames_every = 0.03
+[flume]
+x = [0.0, 0.3]
+z = [0.0, 0.15]
+dx = 0.005
+dz = 0.005
+water = { regions = [ [[0.0, 0.0], [0.06, 0.0], [0.06, 0.12], [0.0, 0.12]] ] }
+porous = [ { polygon = [[0.15, 0.0], [0.2, 0.0], [0.2, 0.1], [0.15, 0.1]], porosity = 0.4 } ]
+probes = [ { name = "gauge", x = 0.07, z = 0.01 } ]
+probe_every = 0.005
+'''
+
+
+def test_flume_results_probes_frames(tmp_path):
+    sim = Simulation(Scene.from_case(SMALL).build(), tmp_path / "r", log=lambda m: None)
+    s = sim.run()
+    with open_results(s.result) as res:
+        assert res.status == "finished"
+        t = res.times("flume/snapshots")
+        assert np.allclose(t, [0.0, 0.02, 0.04, 0.06])
+        F = res["flume/snapshots/F"]
+        assert F.shape[1:] == (60, 30)
+        pr = res.series("flume/probes/gauge")
+        assert np.allclose(np.diff(pr["time"]), 0.005), "probes on their own schedule, hit exactly"
+        assert pr["eta"][0] == pytest.approx(0.0) and pr["eta"][-1] > 0.0, "the surge reaches the gauge"
+        assert res["flume/snapshots/p"].attrs["units"] == "Pa"
+        d = res.series("flume/diagnostics")
+        assert np.abs(d["volume_error"]).max() < 1e-3
+    assert len(s.frames) == 3 and s.animation is not None
+
+
+def test_flume_restart_reproduces_the_run(tmp_path):
+    text = SMALL.replace("end_time = 0.06", "end_time = 0.04")
+    full = Simulation(Scene.from_case(text).build(), tmp_path / "full", log=lambda m: None).run()
+    with open_results(full.result) as res:
+        want = res.row("flume/snapshots", -1)
+    half = text.replace("end_time = 0.04", "end_time = 0.02")
+    Simulation(Scene.from_case(half).build(), tmp_path / "split", log=lambda m: None).run()
+    second = Simulation.restart(tmp_path / "split" / "checkpoint.h5", tmp_path / "split", log=lambda m: None).run(0.04)
+    with open_results(second.result) as res:
+        got = res.row("flume/snapshots", -1)
+    for k in ("F", "u", "w", "p"):
+        assert np.array_equal(got[k], want[k]), f"restart changed {k}"
+
+
+def test_porosity_frame_shows_solid_porous_and_clear(tmp_path):
+    from tisim.flume.output import flume_frame
+
+    o = options(obstacles=[{"polygon": [[0.0, 0.0], [1.0, 0.0], [1.0, 2.0], [0.0, 2.0]]}],
+                porous=[{"polygon": [[2.0, 0.0], [3.0, 0.0], [3.0, 2.0], [2.0, 2.0]], "porosity": 0.4}])
+    m = FlumeModel(o)
+    fr = flume_frame(m.fields(), m.grid, m.porosity, (0.0, 4.0, 0.0, 2.0), quantity="porosity", vectors=False, options=o)
+    img = fr.to_array()
+    solid = img[fr.pixel(0.5, 1.0)][:3].astype(int)
+    rubble = img[fr.pixel(2.5, 1.0)][:3].astype(int)
+    clear = img[fr.pixel(3.5, 1.0)][:3].astype(int)
+    assert solid[0] == solid[1] == solid[2] and solid[0] < 128, f"obstacles are drawn dark grey, got {solid}"
+    assert clear.sum() > rubble.sum(), f"porosity 1 is drawn brighter than porosity 0.4: {clear}, {rubble}"
+    assert rubble[0] != rubble[2], "rubble is coloured by its porosity, not grey"

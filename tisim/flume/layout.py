@@ -1,0 +1,27 @@
+"""Data layout of the flume: three channel-first arrays (see ``tisim/grid.py`` for indices).
+
+    C [NC, nx, nz]       cell quantities
+    X [NX, nx + 1, nz]   x-face quantities
+    Z [NZ, nx, nz + 1]   z-face quantities (the same channels as X)
+    par [NPAR]           scalars
+
+One array per staggering keeps the kernels' argument lists short (every ndarray argument
+costs ~5 us per launch here) while each channel is a contiguous [i, k] plane for stencils.
+"""
+
+# cell channels
+C_F, C_P, C_GV, C_LV, C_DIAG, C_LIQ, C_SOLID, C_FNEW, C_RHS, C_Q, C_ORIENT, C_DAMP, C_CM = range(13)
+NC = 13
+
+# face channels (x and z faces alike)
+F_U, F_UT, F_G, F_L, F_B, F_R1, F_R2, F_LVF, F_GVF, F_KNOWN, F_COEF, F_FLUX, F_THETA = range(13)
+NF = 13
+
+# parameters
+(P_RHO, P_NU, P_G, P_ALPHA, P_DX, P_DZ, P_X0, P_Z0, P_INFLOW_U, P_INFLOW_TOP,
+ P_THETA_MIN, P_NUT_CS, P_TIME) = range(13)
+NPAR = 13
+
+# boundary kinds (compile-time)
+B_WALL, B_OPEN, B_INFLOW = 0, 1, 2
+BOUNDARY_CODES = {"wall": B_WALL, "open": B_OPEN, "inflow": B_INFLOW}

@@ -1,0 +1,292 @@
+"""FlumeModel: the 2D porous-body VOF flume (CADMAS-SURF family), one SMAC step as a recipe of
+named kernels:
+
+    predictor  ->  assemble (liquid cells, ghost surface, couplings, divergence)
+               ->  pressure solve (CG + multigrid V-cycle)  ->  correct  ->  extend to dry faces
+               ->  VOF advection (donor-acceptor, cut and count)  ->  next time step
+
+Units SI, per metre width.  The grid convention is in ``tisim/grid.py``; the array layout in
+``layout.py``.  All fields are Taichi ndarrays allocated in the constructor, never while stepping.
+"""
+import math
+
+import numpy as np
+import taichi as ti
+
+from .. import runtime
+from ..grid import Grid
+from . import momentum, pressure, vof
+from .geometry import build_porosity, initial_water
+from .layout import (BOUNDARY_CODES, B_OPEN, B_WALL, C_CM, C_DAMP, C_F, C_GV, C_LIQ, C_LV, C_P, C_Q, C_SOLID, F_G, F_GVF,
+                     F_L, F_LVF, F_R1, F_R2, F_U, NC, NF, NPAR, P_ALPHA, P_DX, P_DZ, P_G, P_INFLOW_TOP,
+                     P_INFLOW_U, P_NU, P_NUT_CS, P_RHO, P_THETA_MIN, P_X0, P_Z0)
+
+SERIAL_BELOW = 60000   # cells: below this one thread beats two (parallel dispatch ~100 us per loop here)
+PARALLEL_LEVEL = 40000  # multigrid levels with at least this many cells run in parallel
+THETA_MIN = 0.1        # smallest ghost-fluid distance (fraction of a cell)
+
+
+class FlumeError(RuntimeError):
+    """A flume run that went wrong: NaN, volume drift, solver failure, unstable step."""
+
+
+class FlumeModel:
+    """The porous-body VOF flume of a case.
+
+    Parameters
+    ----------
+    options : tisim.flume.options.FlumeOptions
+
+    ``time`` [s] and ``step_count`` are kept on the host in float64; ``dt`` is the step the
+    next ``step()`` takes (fixed, or automatic from the flux Courant number).
+    """
+
+    variable_dt = True
+
+    def __init__(self, options):
+        runtime.ensure_init()
+        self.options = o = options
+        self.grid = g = Grid.covering(o.x, o.z, o.dx, o.dz)
+        nx, nz = g.nx, g.nz
+        self.left, self.right = BOUNDARY_CODES[o.left], BOUNDARY_CODES[o.right]
+        self.top = B_OPEN if o.top == "open" else B_WALL
+        self.serial = bool(runtime.is_cpu() and g.cells < SERIAL_BELOW)
+        self.no_slip = 1 if o.wall_slip == "no_slip" else 0
+        f = runtime.np_real()
+        nd = lambda dtype, *shape: runtime.ndarray("flume", dtype, shape)  # noqa: E731
+        self.C = nd("f", NC, nx, nz)
+        self.X = nd("f", NF, nx + 1, nz)
+        self.Z = nd("f", NF, nx, nz + 1)
+        self.par = nd("f", NPAR)
+        rows, size = pressure.level_table(nx, nz)
+        self.nlev = len(rows)
+        self.npar = 0 if self.serial else sum(1 for r in rows if r[0] * nz >= PARALLEL_LEVEL)
+        self.lv = nd("i", self.nlev, pressure.NLV)
+        self.lv.from_numpy(np.asarray(rows, dtype=np.int32))
+        self.mg = nd("f", size)
+        self.cg = nd("f", 5, nx, nz)
+        self.sc = nd("f", 8)
+        self.stats = nd("f", 4)
+        self.dtinfo = nd("f", 4)
+        self._n_arrays = 11
+        self.jacobi = o.solver.preconditioner == "jacobi"
+        # geometry and initial water (numpy)
+        por = build_porosity(g, o)
+        self.porosity = por
+        F0 = initial_water(g, o)
+        F0[por.solid] = 0.0
+        lv_cell = por.gv + (1.0 - por.gv) * por.cm
+        C = np.zeros((NC, nx, nz), f)
+        C[C_F] = F0
+        C[C_GV] = por.gv
+        C[C_LV] = lv_cell
+        C[C_SOLID] = por.solid
+        C[C_CM] = por.cm
+        X = np.zeros((NF, nx + 1, nz), f)
+        Z = np.zeros((NF, nx, nz + 1), f)
+        X[F_G], Z[F_G] = por.gx, por.gz
+        X[F_R1], X[F_R2], Z[F_R1], Z[F_R2] = por.r1x, por.r2x, por.r1z, por.r2z
+        X[F_GVF], X[F_LVF], cmx = self._face_means(por.gv, lv_cell, por.cm, axis=0)
+        Z[F_GVF], Z[F_LVF], cmz = self._face_means(por.gv, lv_cell, por.cm, axis=1)
+        X[F_L] = X[F_G] + (1.0 - X[F_G]) * cmx
+        Z[F_L] = Z[F_G] + (1.0 - Z[F_G]) * cmz
+        self.C.from_numpy(C)
+        self.X.from_numpy(X)
+        self.Z.from_numpy(Z)
+        par = np.zeros(NPAR)
+        par[[P_RHO, P_NU, P_G, P_ALPHA, P_DX, P_DZ, P_X0, P_Z0, P_INFLOW_U, P_INFLOW_TOP, P_THETA_MIN,
+             P_NUT_CS]] = [o.density, o.viscosity, o.gravity, o.advection_blend, g.dx, g.dz, g.x0, g.z0,
+                           o.inflow_velocity, o.inflow_top, THETA_MIN, o.smagorinsky_constant]
+        self.par.from_numpy(par.astype(f))
+        self.stats.from_numpy(np.zeros(4, f))
+        self.time = 0.0
+        self.step_count = 0
+        self.fixed_dt = o.time.dt > 0
+        self.dt = o.time.dt if self.fixed_dt else o.time.dt_initial
+        self.last_dt = self.dt
+        self.iterations = 0
+        self.residual = 0.0
+        self.total_iterations = 0
+        self.volume0 = float(np.sum(F0 * por.gv) * g.dx * g.dz)
+        self._dtinfo = np.zeros(4)
+        from .probes import Probes
+
+        self.probes = Probes(o)
+        self._n_arrays += 2
+
+    @staticmethod
+    def _face_means(gv, lv, cm, axis):
+        """Face means of gamma_v, lambda_v, C_M (mean of the two cells; the one cell at a boundary)."""
+        def mean(a):
+            pad = np.concatenate([a.take([0], axis=axis), a, a.take([-1], axis=axis)], axis=axis)
+            lo = pad.take(range(0, pad.shape[axis] - 1), axis=axis)
+            hi = pad.take(range(1, pad.shape[axis]), axis=axis)
+            return 0.5 * (lo + hi)
+        return mean(gv), mean(lv), mean(cm)
+
+    # ------------------------------------------------------------------ stepping
+    def critical_dt(self) -> float:
+        """The automatic step the flow allows now (flux Courant number 1 x safety, viscous limit) [s]."""
+        vof.stable_dt(self.C, self.X, self.Z, self.par, self.dtinfo, self.serial)
+        self._dtinfo = self.dtinfo.to_numpy().astype(float)
+        return min(self._dtinfo[0], self._dtinfo[1])
+
+    def step(self, dt: float | None = None):
+        """One SMAC step of ``dt`` [s] (default: the model's current step)."""
+        dt = float(self.dt if dt is None else dt)
+        s = self.serial
+        L, R, T = self.left, self.right, self.top
+        momentum.predictor(self.C, self.X, self.Z, self.par, dt, self.no_slip, L, R, T, s)
+        pressure.assemble(self.C, self.X, self.Z, self.par, self.mg, self.lv, dt, L, R, T, s)
+        if not self.jacobi:
+            pressure.build_levels(self.mg, self.lv, self.grid.nz, self.nlev)
+        self._solve(dt)
+        momentum.correct(self.C, self.X, self.Z, self.par, dt, L, R, T, s)
+        momentum.extend(self.X, self.Z)
+        vof.advect(self.C, self.X, self.Z, self.par, self.stats, dt, L, R, T, s)
+        self.time += dt
+        self.step_count += 1
+        self.last_dt = dt
+        self._next_dt(dt)
+
+    def _solve(self, dt):
+        o = self.options.solver
+        s = self.serial
+        pressure.set_guess(self.C, self.cg, self.par, dt, s)
+        if s:
+            it = pressure.pcg_solve_serial(self.C, self.mg, self.lv, self.cg, self.sc, self.nlev,
+                                           o.tolerance ** 2, o.max_iterations, self.jacobi)
+            sc = self.sc.to_numpy()
+            rr, bb = float(sc[3]), float(sc[4])
+            if bb > 0.0 and (not rr <= o.tolerance ** 2 * bb):
+                raise FlumeError(
+                    f"pressure solve did not converge at t = {self.time:.6g} s (step {self.step_count}): "
+                    f"relative residual {math.sqrt(rr / bb) if math.isfinite(rr) else rr:.3g} after {it} iterations "
+                    f"(flume.solver.tolerance = {o.tolerance:g}, max_iterations = {o.max_iterations})")
+            bb = bb if bb > 0 else 0.0
+        else:
+            it, rr, bb = self._solve_parallel(dt, o)
+        self.iterations = it
+        self.total_iterations += it
+        self.residual = math.sqrt(rr / bb) if bb > 0 else 0.0
+        pressure.pcg_finish(self.C, self.cg, self.par, dt, s)
+
+    def _solve_parallel(self, dt, o):
+        s = self.serial
+        bb = pressure.pcg_start(self.C, self.mg, self.lv, self.cg, self.sc, s)
+        it, rr = 0, 0.0
+        if bb > 0.0:
+            tol2 = (o.tolerance ** 2) * bb
+            nz = self.grid.nz
+            while True:
+                pressure.precondition_in(self.mg, self.lv, self.cg, self.jacobi, s)
+                if not self.jacobi:
+                    if self.npar > 0:
+                        pressure.vcycle_parallel(self.mg, self.lv, nz, self.nlev, self.npar)
+                    else:
+                        pressure.vcycle_serial(self.mg, self.lv, nz, self.nlev)
+                pressure.pcg_direction(self.mg, self.lv, self.cg, self.sc, 1 if it == 0 else 0, self.jacobi, s)
+                rr = pressure.pcg_step(self.mg, self.lv, self.cg, self.sc, s)
+                it += 1
+                if rr <= tol2:
+                    break
+                if it >= o.max_iterations or not math.isfinite(rr):
+                    raise FlumeError(
+                        f"pressure solve did not converge at t = {self.time:.6g} s (step {self.step_count}): "
+                        f"relative residual {math.sqrt(rr / bb):.3g} after {it} iterations "
+                        f"(flume.solver.tolerance = {o.tolerance:g}, max_iterations = {o.max_iterations})")
+        return it, rr, bb
+
+    def _next_dt(self, dt):
+        t = self.options.time
+        limit = self.critical_dt()  # also refreshes max speed and the NaN check
+        courant = dt / self._dtinfo[0] if self._dtinfo[0] < 1e29 else 0.0
+        self.courant = courant
+        if self.fixed_dt:
+            if courant > 1.0:
+                raise FlumeError(
+                    f"flume.time.dt = {t.dt:g} s is above the stability limit: the flux Courant number reached "
+                    f"{courant:.3g} > 1 at t = {self.time:.6g} s (step {self.step_count}); use dt <= "
+                    f"{self._dtinfo[0]:.3g} s or the automatic step (dt = 0)")
+            return
+        # growth is limited against the last automatic step, not a step shortened to hit an output
+        new = min(t.safety * limit, t.growth * self.dt, t.dt_max)
+        if new < t.dt_min:
+            raise FlumeError(f"automatic time step {new:.3g} s fell below flume.time.dt_min = {t.dt_min:g} s at "
+                             f"t = {self.time:.6g} s (step {self.step_count}): max speed {self._dtinfo[2]:.3g} m/s")
+        self.dt = new
+
+    def advance(self, n_steps: int, dt: float | None = None):
+        for _ in range(int(n_steps)):
+            self.step(dt)
+
+    # ------------------------------------------------------------------ reading
+    def fields(self) -> dict:
+        """F, p [nx, nz]; u [nx+1, nz]; w [nx, nz+1]; liquid mask; porosity gamma_v (numpy, SI)."""
+        C = self.C.to_numpy()
+        X = self.X.to_numpy()
+        Z = self.Z.to_numpy()
+        return dict(F=C[C_F].astype(float), p=C[C_P].astype(float), u=X[F_U].astype(float),
+                    w=Z[F_U].astype(float), liquid=C[C_LIQ] > 0.5, gv=C[C_GV].astype(float))
+
+    def volume(self) -> float:
+        """Water volume sum F gamma_v dx dz [m^3 per m]."""
+        return float(self.stats.to_numpy()[vof.S_VOLUME]) if self.step_count else self.volume0
+
+    def diagnostics(self) -> dict:
+        st = self.stats.to_numpy().astype(float)
+        vol = st[vof.S_VOLUME] if self.step_count else self.volume0
+        expected = self.volume0 + st[vof.S_BOUNDARY_IN]
+        return dict(time=self.time, dt=self.last_dt, volume=vol, volume0=self.volume0,
+                    boundary_inflow=st[vof.S_BOUNDARY_IN], cut_loss=st[vof.S_CUT_LOSS], cut_gain=st[vof.S_CUT_GAIN],
+                    volume_error=(vol - expected) / self.volume0 if self.volume0 > 0 else 0.0,
+                    max_speed=float(self._dtinfo[2]), courant=getattr(self, "courant", 0.0),
+                    iterations=self.iterations, residual=self.residual, bad_cell=int(self._dtinfo[3]))
+
+    def check(self, guards) -> dict:
+        """Diagnostics; raises :class:`FlumeError` saying where and when if something went wrong."""
+        d = self.diagnostics()
+        where = f"at t = {self.time:.6g} s (step {self.step_count})"
+        if d["bad_cell"] >= 0:
+            i, k = divmod(d["bad_cell"], self.grid.nz)
+            raise FlumeError(f"NaN or Inf in the flume at cell ({i}, {k}) = "
+                             f"({self.grid.xc()[i]:.4g}, {self.grid.zc()[k]:.4g}) m {where}")
+        if abs(d["volume_error"]) > self.options.max_volume_drift:
+            raise FlumeError(f"water volume drifted by {100 * d['volume_error']:.3g} % {where} (beyond "
+                             f"flume.max_volume_drift = {self.options.max_volume_drift:g}): cut {d['cut_loss']:.3g} m^2, "
+                             f"added {d['cut_gain']:.3g} m^2")
+        if d["max_speed"] > guards.max_speed:
+            raise FlumeError(f"runaway flow: speed {d['max_speed']:.4g} m/s {where}, above guards.max_speed = "
+                             f"{guards.max_speed:g} m/s")
+        return d
+
+    # ------------------------------------------------------------------ checkpoint
+    def state_dict(self) -> dict:
+        arrays = dict(C=self.C.to_numpy(), X=self.X.to_numpy(), Z=self.Z.to_numpy(), stats=self.stats.to_numpy())
+        scalars = dict(time=self.time, step_count=self.step_count, dt=self.dt, last_dt=self.last_dt,
+                       total_iterations=self.total_iterations, volume0=self.volume0)
+        return dict(arrays=arrays, scalars=scalars, rng=None)
+
+    def load_state_dict(self, sd: dict):
+        a, s = sd["arrays"], sd["scalars"]
+        for name in ("C", "X", "Z", "stats"):
+            getattr(self, name).from_numpy(np.asarray(a[name]))
+        self.time, self.step_count = float(s["time"]), int(s["step_count"])
+        self.dt, self.last_dt = float(s["dt"]), float(s["last_dt"])
+        self.total_iterations, self.volume0 = int(s["total_iterations"]), float(s["volume0"])
+        self.critical_dt()
+
+    def warmup(self):
+        """Compile every kernel of a step without changing the state (a step, then undo)."""
+        sd = self.state_dict()
+        self.step()
+        self.load_state_dict(sd)
+
+    def describe(self) -> str:
+        g = self.grid
+        mode = "fixed" if self.fixed_dt else "automatic"
+        return (f"flume {g.nx} x {g.nz} cells ({g.dx:g} x {g.dz:g} m), {mode} step {self.dt:.4g} s, "
+                f"{'1 thread' if self.serial else 'parallel'}, {self.nlev} multigrid levels")
+
+    def release(self):
+        runtime.release_ndarrays("flume", self._n_arrays)

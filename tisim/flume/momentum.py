@@ -1,0 +1,256 @@
+"""Momentum: predictor (advection, diffusion, resistance, gravity, damping), velocity
+correction with the pressure, and extension of the velocities to dry faces.
+
+The paper's eqs. (2)-(3) at a u-face (cadmas.md sections 1-2):
+
+    lambda_v du/dt + d(lambda_x u u)/dx + d(lambda_z w u)/dz = -(gamma_v/rho) dp/dx - R + visc
+
+are advanced explicitly except for the resistance R = r1 u + r2 |V| u and the damping term
+gamma_v D u, which are implicit (linearised in |V|):
+
+    u~ = (lambda_v u^n + dt [ -ADV + VISC (- gamma_v g for w) ]) / (lambda_v + dt (r1 + r2 |V^n| + gamma_v D))
+    u^{n+1} = u~ - beta (dq/dx),   beta = gamma_v / (lambda_v + dt (r1 + r2 |V^n| + gamma_v D)),  q = p dt/rho
+
+so the pressure and the other forces share one denominator (a porous column at rest stays
+exactly hydrostatic).  Advection: CADMAS's donor blend, alpha x first-order upwind +
+(1 - alpha) x central (cadmas.md section 2a), fluxes lambda_x u at cell centres and
+lambda_z w at cell corners.  Viscosity nu (+ Smagorinsky nu_t) with the Laplacian.
+"""
+import taichi as ti
+
+from .pressure import column_level
+
+from .layout import (B_INFLOW, B_OPEN, B_WALL, C_DAMP, C_F, C_LIQ, C_Q, C_SOLID, F_B, F_G, F_GVF, F_KNOWN, F_L,
+                     F_LVF, F_R1, F_R2, F_THETA, F_U, F_UT, P_ALPHA, P_DX, P_DZ, P_G, P_INFLOW_TOP, P_INFLOW_U,
+                     P_NU, P_Z0)
+
+ND = ti.types.ndarray()
+
+
+@ti.func
+def _blend(a, flux, lo, hi):
+    """CADMAS donor flux of a quantity (lo, hi) carried by ``flux``: a upwind + (1 - a) central."""
+    return a * (ti.max(flux, 0.0) * lo + ti.min(flux, 0.0) * hi) + (1.0 - a) * flux * 0.5 * (lo + hi)
+
+
+@ti.func
+def _u_at(X: ti.template(), i, k, nz, sgn_bottom, top_kind: ti.template()):
+    """u at x-face (i, k) with ghost rows k = -1 (bottom wall) and k = nz (top)."""
+    val = 0.0
+    if k < 0:
+        val = sgn_bottom * X[F_U, i, 0]
+    elif k >= nz:
+        if ti.static(top_kind == B_OPEN):
+            val = X[F_U, i, nz - 1]
+        else:
+            val = sgn_bottom * X[F_U, i, nz - 1]
+    else:
+        val = X[F_U, i, k]
+    return val
+
+
+@ti.func
+def _w_at(Z: ti.template(), i, k, nx, sgn_left, sgn_right):
+    """w at z-face (i, k) with ghost columns i = -1 and i = nx (sign +1 slip / open, -1 no-slip)."""
+    val = 0.0
+    if i < 0:
+        val = sgn_left * Z[F_U, 0, k]
+    elif i >= nx:
+        val = sgn_right * Z[F_U, nx - 1, k]
+    else:
+        val = Z[F_U, i, k]
+    return val
+
+
+@ti.kernel
+def predictor(C: ND, X: ND, Z: ND, par: ND, dt: float, no_slip: ti.i32, left: ti.template(),
+              right: ti.template(), top: ti.template(), serial: ti.template()):
+    """u~, w~ and the pressure coefficient beta on every face that holds or touches water."""
+    nx = C.shape[1]
+    nz = C.shape[2]
+    dx = par[P_DX]
+    dz = par[P_DZ]
+    a = par[P_ALPHA]
+    nu = par[P_NU]
+    g = par[P_G]
+    sgn = 1.0 - 2.0 * no_slip
+    sl = sgn if ti.static(left == B_WALL) else 1.0
+    sr = sgn if ti.static(right == B_WALL) else 1.0
+    ti.loop_config(serialize=serial)
+    for i, k in ti.ndrange((1, nx), nz):  # interior x-faces
+        # momentum on faces touching a liquid cell (F >= 1/2); elsewhere the velocity is kept
+        # (spray, thin films: ballistic) or extended from wet faces (cadmas.md section 2, step 9)
+        wet = X[F_G, i, k] > 0.0 and (C[C_F, i - 1, k] >= 0.5 or C[C_F, i, k] >= 0.5)
+        if wet:
+            u = X[F_U, i, k]
+            # d(lambda_x u u)/dx from cell-centre fluxes
+            ul, uc, ur = X[F_U, i - 1, k], u, X[F_U, i + 1, k]
+            fl = _blend(a, 0.5 * (X[F_L, i - 1, k] * ul + X[F_L, i, k] * uc), ul, uc)
+            fr = _blend(a, 0.5 * (X[F_L, i, k] * uc + X[F_L, i + 1, k] * ur), uc, ur)
+            adv = (fr - fl) / dx
+            # d(lambda_z w u)/dz from corner fluxes
+            ud = _u_at(X, i, k - 1, nz, sgn, top)
+            uu = _u_at(X, i, k + 1, nz, sgn, top)
+            vb = 0.5 * (Z[F_L, i - 1, k] * Z[F_U, i - 1, k] + Z[F_L, i, k] * Z[F_U, i, k])
+            vt = 0.5 * (Z[F_L, i - 1, k + 1] * Z[F_U, i - 1, k + 1] + Z[F_L, i, k + 1] * Z[F_U, i, k + 1])
+            adv += (_blend(a, vt, uc, uu) - _blend(a, vb, ud, uc)) / dz
+            visc = nu * ((ur - 2.0 * uc + ul) / (dx * dx) + (uu - 2.0 * uc + ud) / (dz * dz))
+            wbar = 0.25 * (Z[F_U, i - 1, k] + Z[F_U, i, k] + Z[F_U, i - 1, k + 1] + Z[F_U, i, k + 1])
+            speed = ti.sqrt(u * u + wbar * wbar)
+            lv = X[F_LVF, i, k]
+            gv = X[F_GVF, i, k]
+            damp = 0.5 * (C[C_DAMP, i - 1, k] + C[C_DAMP, i, k])
+            den = lv + dt * (X[F_R1, i, k] + X[F_R2, i, k] * speed + gv * damp)
+            X[F_UT, i, k] = (lv * u + dt * (visc - adv)) / den
+            X[F_B, i, k] = gv / den
+        else:
+            X[F_UT, i, k] = X[F_U, i, k]
+            X[F_B, i, k] = X[F_GVF, i, k] / X[F_LVF, i, k]
+    ti.loop_config(serialize=serial)
+    for i, k in ti.ndrange(nx, (1, nz)):  # interior z-faces
+        wet = Z[F_G, i, k] > 0.0 and (C[C_F, i, k - 1] >= 0.5 or C[C_F, i, k] >= 0.5)
+        if wet:
+            w = Z[F_U, i, k]
+            wd, wc, wu = Z[F_U, i, k - 1], w, Z[F_U, i, k + 1]
+            fd = _blend(a, 0.5 * (Z[F_L, i, k - 1] * wd + Z[F_L, i, k] * wc), wd, wc)
+            fu = _blend(a, 0.5 * (Z[F_L, i, k] * wc + Z[F_L, i, k + 1] * wu), wc, wu)
+            adv = (fu - fd) / dz
+            wl = _w_at(Z, i - 1, k, nx, sl, sr)
+            wr = _w_at(Z, i + 1, k, nx, sl, sr)
+            ul_ = 0.5 * (X[F_L, i, k - 1] * X[F_U, i, k - 1] + X[F_L, i, k] * X[F_U, i, k])
+            ur_ = 0.5 * (X[F_L, i + 1, k - 1] * X[F_U, i + 1, k - 1] + X[F_L, i + 1, k] * X[F_U, i + 1, k])
+            adv += (_blend(a, ur_, wc, wr) - _blend(a, ul_, wl, wc)) / dx
+            visc = nu * ((wr - 2.0 * wc + wl) / (dx * dx) + (wu - 2.0 * wc + wd) / (dz * dz))
+            ubar = 0.25 * (X[F_U, i, k - 1] + X[F_U, i + 1, k - 1] + X[F_U, i, k] + X[F_U, i + 1, k])
+            speed = ti.sqrt(w * w + ubar * ubar)
+            lv = Z[F_LVF, i, k]
+            gv = Z[F_GVF, i, k]
+            damp = 0.5 * (C[C_DAMP, i, k - 1] + C[C_DAMP, i, k])
+            den = lv + dt * (Z[F_R1, i, k] + Z[F_R2, i, k] * speed + gv * damp)
+            Z[F_UT, i, k] = (lv * w + dt * (visc - adv - gv * g)) / den
+            Z[F_B, i, k] = gv / den
+        else:
+            w_spray = Z[F_U, i, k]
+            if C[C_F, i, k - 1] > 0.0 or C[C_F, i, k] > 0.0:
+                w_spray -= dt * g  # water not in contact with the liquid falls freely
+            Z[F_UT, i, k] = w_spray
+            Z[F_B, i, k] = Z[F_GVF, i, k] / Z[F_LVF, i, k]
+    # boundary faces: walls closed; inflow prescribed; open: zero-gradient predictor
+    ti.loop_config(serialize=serial)
+    for k in range(nz):
+        zc = par[P_Z0] + (k + 0.5) * dz
+        for side in ti.static(range(2)):
+            ib = 0 if side == 0 else nx
+            ii = 1 if side == 0 else nx - 1
+            X[F_B, ib, k] = X[F_GVF, ib, k] / X[F_LVF, ib, k]
+            if ti.static((left if side == 0 else right) == B_WALL):
+                X[F_UT, ib, k] = 0.0
+            elif ti.static((left if side == 0 else right) == B_INFLOW):
+                X[F_UT, ib, k] = par[P_INFLOW_U] if zc < par[P_INFLOW_TOP] and X[F_G, ib, k] > 0.0 else 0.0
+            else:
+                X[F_UT, ib, k] = X[F_UT, ii, k]
+    ti.loop_config(serialize=serial)
+    for i in range(nx):
+        Z[F_UT, i, 0] = 0.0
+        Z[F_B, i, 0] = Z[F_GVF, i, 0] / Z[F_LVF, i, 0]
+        Z[F_B, i, nz] = Z[F_GVF, i, nz] / Z[F_LVF, i, nz]
+        if ti.static(top == B_OPEN):
+            Z[F_UT, i, nz] = Z[F_UT, i, nz - 1]
+        else:
+            Z[F_UT, i, nz] = 0.0
+
+
+@ti.func
+def _correct_face(A: ti.template(), C: ti.template(), i, k, il, kl, ir, kr, h):
+    """u = u~ - beta dq/dn on a face between cells L = (il, kl) and R = (ir, kr)."""
+    liq_l = C[C_LIQ, il, kl] > 0.5
+    liq_r = C[C_LIQ, ir, kr] > 0.5
+    ut = A[F_UT, i, k]
+    b = A[F_B, i, k]
+    u = ut
+    known = 1.0
+    if A[F_G, i, k] <= 0.0:
+        u = 0.0
+    elif liq_l and liq_r:
+        u = ut - b * (C[C_Q, ir, kr] - C[C_Q, il, kl]) / h
+    elif liq_l:
+        u = ut + b * C[C_Q, il, kl] / (A[F_THETA, i, k] * h)  # ghost: q = 0 at the surface
+    elif liq_r:
+        u = ut - b * C[C_Q, ir, kr] / (A[F_THETA, i, k] * h)
+    else:
+        known = 0.0  # no liquid on either side: extended from wet neighbours below
+    A[F_U, i, k] = u
+    A[F_KNOWN, i, k] = known
+
+
+@ti.kernel
+def correct(C: ND, X: ND, Z: ND, par: ND, dt: float, left: ti.template(), right: ti.template(),
+            top: ti.template(), serial: ti.template()):
+    """Velocities from the pressure potential q (ghost-fluid gradient at the free surface)."""
+    nx = C.shape[1]
+    nz = C.shape[2]
+    dx = par[P_DX]
+    dz = par[P_DZ]
+    ti.loop_config(serialize=serial)
+    for i, k in ti.ndrange((1, nx), nz):
+        _correct_face(X, C, i, k, i - 1, k, i, k, dx)
+    ti.loop_config(serialize=serial)
+    for i, k in ti.ndrange(nx, (1, nz)):
+        _correct_face(Z, C, i, k, i, k - 1, i, k, dz)
+    ti.loop_config(serialize=serial)
+    for k in range(nz):
+        for side in ti.static(range(2)):
+            ib = 0 if side == 0 else nx
+            ic = 0 if side == 0 else nx - 1
+            X[F_KNOWN, ib, k] = 1.0
+            if ti.static((left if side == 0 else right) == B_OPEN):
+                u = X[F_UT, ib, k]
+                if C[C_LIQ, ic, k] > 0.5:  # hydrostatic p on the boundary face, half a cell away
+                    sgn = -1.0 if side == 0 else 1.0
+                    zk = par[P_Z0] + (k + 0.5) * dz
+                    qb = par[P_G] * dt * ti.max(column_level(C, par, ic) - zk, 0.0)
+                    u = X[F_UT, ib, k] + sgn * X[F_B, ib, k] * (C[C_Q, ic, k] - qb) / (0.5 * dx)
+                X[F_U, ib, k] = u
+            else:
+                X[F_U, ib, k] = X[F_UT, ib, k]
+    ti.loop_config(serialize=serial)
+    for i in range(nx):
+        Z[F_U, i, 0] = 0.0
+        Z[F_KNOWN, i, 0] = 1.0
+        Z[F_KNOWN, i, nz] = 1.0
+        if ti.static(top == B_OPEN):
+            w = Z[F_UT, i, nz]
+            if C[C_LIQ, i, nz - 1] > 0.5:
+                w = Z[F_UT, i, nz] + Z[F_B, i, nz] * C[C_Q, i, nz - 1] / (0.5 * dz)
+            Z[F_U, i, nz] = w
+        else:
+            Z[F_U, i, nz] = 0.0
+
+
+@ti.func
+def _extend(A: ti.template(), ni, nk):
+    """Dry faces take the mean of their known neighbours (two serial sweeps, deterministic)."""
+    for sweep in ti.static(range(2)):
+        ti.loop_config(serialize=True)
+        for i, k in ti.ndrange(ni, nk):
+            if A[F_KNOWN, i, k] < 0.5 and A[F_G, i, k] > 0.0:
+                s = 0.0
+                n = 0.0
+                for d in ti.static([(-1, 0), (1, 0), (0, -1), (0, 1)]):
+                    ii = i + d[0]
+                    kk = k + d[1]
+                    if 0 <= ii < ni and 0 <= kk < nk:
+                        if A[F_KNOWN, ii, kk] > 0.5 and A[F_KNOWN, ii, kk] < 1.5 + sweep:
+                            s += A[F_U, ii, kk]
+                            n += 1.0
+                if n > 0.0:
+                    A[F_U, i, k] = s / n
+                    A[F_KNOWN, i, k] = 2.0 + sweep
+                else:
+                    A[F_U, i, k] = 0.0
+
+
+@ti.kernel
+def extend(X: ND, Z: ND):
+    _extend(X, X.shape[1], X.shape[2])
+    _extend(Z, Z.shape[1], Z.shape[2])

@@ -1,0 +1,125 @@
+"""Options of the porous-body VOF flume (the ``[flume]`` section of a case file)."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional
+
+from ..options import REQUIRED, Point, Polyline, opt, section
+
+
+@dataclass(frozen=True, kw_only=True)
+class WaterOptions:
+    """Initial water: below a level, and/or inside polygons."""
+
+    level: Optional[float] = opt(None, unit="m", doc="fill every open cell below this z")
+    regions: tuple[Polyline, ...] = opt((), unit="m", doc="polygons [[x, z], ...] filled with water")
+
+    def check(self):
+        if self.level is None and not self.regions:
+            yield "level: give a water level or regions (the flume starts empty otherwise)"
+
+
+@dataclass(frozen=True, kw_only=True)
+class ObstacleOptions:
+    """An impermeable body (seabed, a caisson, the fixed lower mound if impermeable)."""
+
+    polygon: Polyline = opt(REQUIRED, unit="m", min_length=3, doc="polygon [[x, z], ...]")
+    name: str = opt("obstacle", doc="label")
+
+
+@dataclass(frozen=True, kw_only=True)
+class PorousOptions:
+    """A porous zone: rubble with porosity, inertia and drag coefficients."""
+
+    polygon: Polyline = opt(REQUIRED, unit="m", min_length=3, doc="polygon [[x, z], ...]")
+    name: str = opt("porous", doc="label")
+    porosity: float = opt(0.45, gt=0.0, le=1.0, doc="void ratio of the material (CADMAS V1)")
+    inertia_coefficient: float = opt(1.2, ge=0.0, doc="C_M of lambda = gamma + (1 - gamma) C_M")
+    resistance: str = opt("sakakiyama", choices=("sakakiyama", "van_gent"),
+                          doc="sakakiyama: R = C_D/(2 dx) (1 - gamma) u|u| (CADMAS); van_gent: a U + b |U| U on the Darcy velocity")
+    drag_coefficient: float = opt(1.0, ge=0.0, doc="C_D of the Sakakiyama-Kajima law")
+    alpha: float = opt(200.0, ge=0.0, doc="van Gent alpha (laminar), a = alpha (1-n)^2/n^3 nu/D^2")
+    beta: float = opt(1.1, ge=0.0, doc="van Gent beta (turbulent), b = beta (1-n)/n^3 /D")
+    d50: float = opt(0.02, unit="m", gt=0.0, doc="median grain size for the van Gent law")
+
+
+@dataclass(frozen=True, kw_only=True)
+class FlumeTimeOptions:
+    """Time step: fixed, or automatic from the flux Courant number and the viscous limit (CADMAS TIME AUTO)."""
+
+    dt: float = opt(0.0, unit="s", ge=0.0, doc="fixed step (0: automatic)")
+    safety: float = opt(0.2, gt=0.0, le=1.0, doc="automatic step = safety x min(flux-Courant limit, viscous limit)")
+    dt_max: float = opt(0.05, unit="s", gt=0.0, doc="largest automatic step")
+    dt_min: float = opt(1.0e-6, unit="s", gt=0.0, doc="smallest automatic step; below it the run stops")
+    growth: float = opt(1.2, ge=1.0, doc="largest ratio of one automatic step to the previous")
+    dt_initial: float = opt(1.0e-3, unit="s", gt=0.0, doc="first automatic step")
+
+
+@dataclass(frozen=True, kw_only=True)
+class SolverOptions:
+    """Pressure Poisson solve: preconditioned conjugate gradients."""
+
+    tolerance: float = opt(1.0e-9, gt=0.0, lt=1.0, doc="relative residual to stop at")
+    max_iterations: int = opt(300, ge=1, doc="iterations before the run stops with a message")
+    preconditioner: str = opt("multigrid", choices=("multigrid", "jacobi"),
+                              doc="multigrid: z-line Gauss-Seidel V-cycle with x-semicoarsening; jacobi: diagonal")
+
+
+@dataclass(frozen=True, kw_only=True)
+class ProbeOptions:
+    """A probe: surface elevation eta at x, and u, w, p at (x, z)."""
+
+    name: str = opt(REQUIRED, doc="label in the results file")
+    x: float = opt(REQUIRED, unit="m", doc="x of the probe")
+    z: float = opt(0.0, unit="m", doc="z of the point probe (u, w, p)")
+
+
+@dataclass(frozen=True, kw_only=True)
+class FlumeOptions:
+    """The porous-body VOF flume: 2D x-z, per metre width (CADMAS-SURF family)."""
+
+    x: Point = opt(REQUIRED, unit="m", doc="x_min, x_max of the flume")
+    z: Point = opt(REQUIRED, unit="m", doc="z_min, z_max of the flume")
+    dx: float = opt(REQUIRED, unit="m", gt=0.0, doc="cell width")
+    dz: float = opt(REQUIRED, unit="m", gt=0.0, doc="cell height")
+    density: float = opt(1000.0, unit="kg/m^3", gt=0.0, doc="water density")
+    viscosity: float = opt(1.0e-6, unit="m^2/s", ge=0.0, doc="kinematic molecular viscosity")
+    gravity: float = opt(9.81, unit="m/s^2", ge=0.0, doc="gravitational acceleration")
+    advection_blend: float = opt(0.2, ge=0.0, le=1.0, doc="alpha of the donor scheme: 1 upwind, 0 central (CADMAS VP-DONOR 0.2)")
+    eddy_viscosity: str = opt("none", choices=("none", "smagorinsky"), doc="eddy viscosity model")
+    smagorinsky_constant: float = opt(0.1, ge=0.0, doc="C_s of nu_t = (C_s sqrt(dx dz))^2 |S|")
+    wall_slip: str = opt("slip", choices=("slip", "no_slip"), doc="tangential condition on walls")
+    left: str = opt("wall", choices=("wall", "open", "inflow"), doc="left boundary")
+    right: str = opt("wall", choices=("wall", "open", "inflow"), doc="right boundary")
+    top: str = opt("open", choices=("open", "wall"), doc="top boundary (open: atmosphere)")
+    inflow_velocity: float = opt(0.0, unit="m/s", doc="normal velocity (toward +x) on inflow boundaries")
+    inflow_top: float = opt(1.0e9, unit="m", doc="inflow only below this z")
+    water: WaterOptions = opt(REQUIRED, doc="initial water")
+    obstacles: tuple[ObstacleOptions, ...] = opt((), doc="impermeable bodies")
+    porous: tuple[PorousOptions, ...] = opt((), doc="porous zones")
+    time: FlumeTimeOptions = section(FlumeTimeOptions)
+    solver: SolverOptions = section(SolverOptions)
+    probes: tuple[ProbeOptions, ...] = opt((), doc="probes")
+    probe_every: float = opt(0.0, unit="s", ge=0.0, doc="probe sampling interval (0: every step)")
+    max_volume_drift: float = opt(0.01, gt=0.0, doc="stop when the water volume has changed by more than this fraction")
+
+    def check(self):
+        if self.x[0] >= self.x[1]:
+            yield f"x: got {list(self.x)}; expected x_min < x_max (unit: m)"
+        if self.z[0] >= self.z[1]:
+            yield f"z: got {list(self.z)}; expected z_min < z_max (unit: m)"
+        nx = (self.x[1] - self.x[0]) / self.dx
+        nz = (self.z[1] - self.z[0]) / self.dz
+        if abs(nx - round(nx)) > 1e-6 * max(nx, 1) or abs(nz - round(nz)) > 1e-6 * max(nz, 1):
+            yield (f"dx, dz: the flume ({self.x[1] - self.x[0]:g} x {self.z[1] - self.z[0]:g} m) is not a whole "
+                   f"number of cells of {self.dx:g} x {self.dz:g} m")
+        elif round(nx) < 3 or round(nz) < 3:
+            yield f"dx, dz: the flume needs at least 3 x 3 cells, got {round(nx)} x {round(nz)}"
+        elif round(nx) * round(nz) > 20_000_000:
+            yield f"dx, dz: {round(nx)} x {round(nz)} cells is more than 2e7"
+        tops = [z for r in self.water.regions for _, z in r] + ([self.water.level] if self.water.level is not None else [])
+        if self.top == "wall" and self.water.level is not None and self.water.level > self.z[1]:
+            pass  # a closed flume filled to the lid: water above it is simply not there
+        elif tops and max(tops) > self.z[1] + 1e-9:
+            yield (f"water: the water reaches z = {max(tops):g} m, above the top of the flume (z_max = {self.z[1]:g} m); "
+                   f"raise flume.z or lower the water")

@@ -1,0 +1,580 @@
+"""Pressure Poisson solve: ghost-fluid free surface, conjugate gradients with a multigrid
+preconditioner.
+
+Equation (continuity, eq. 1, applied to u = u~ - beta grad q with q = p dt/rho), for every
+liquid cell P (F >= 1/2, not solid):
+
+    sum_faces c_f (q_P - q_nb) = -sum_faces (+-) A_f gamma_f u~_f        c_f = A_f gamma_f beta_f / h_f
+
+A_f the face length, h_f the centre distance.  Free surface (ghost fluid, Gibou et al. 2002):
+across a face to an air cell the interface lies at theta h from P's centre,
+theta = clamp(F_P - 1/2 + F_air, theta_min, 1), where p = 0; the face adds c_f/theta to the
+diagonal.  Open boundaries: p = 0 on the boundary face (half a cell: 2 c_f).  Walls and
+obstacles: no flux (Neumann).  The matrix is symmetric positive definite, so CG applies; a
+tank at rest is hydrostatic to round-off (cadmas.md's surface-cell interpolation gives a
+non-symmetric matrix that needs BiCGSTAB).
+
+Preconditioner: one V-cycle of a multigrid with x-semicoarsening (columns paired level by
+level, nz rows kept) and z-line Gauss-Seidel (zebra: even then odd columns, each column a
+tridiagonal solve).  Line smoothing handles the strong vertical coupling of flat cells
+(dx = 4 dz in the paper: c_z/c_x = 16); pairwise aggregation with Galerkin coarse
+operators (A_c = P^T A P for piecewise-constant P) keeps the cycle symmetric, as CG needs.
+"""
+import taichi as ti
+
+from .layout import (B_OPEN, C_DIAG, C_F, C_LIQ, C_P, C_Q, C_RHS, C_SOLID, F_B, F_COEF, F_G, F_THETA, F_UT,
+                     P_DX, P_DZ, P_G, P_RHO, P_THETA_MIN, P_Z0)
+
+ND = ti.types.ndarray()
+# The coarse-grid correction of pairwise (piecewise-constant) aggregation is too small by about
+# a factor of two; over-correcting by 1.5 cut CG iterations from 16 to 13 per step (dam break).
+OVERCORRECT = 1.5
+# columns of the level table lv[l, :]
+L_NX, L_D, L_CX, L_CZ, L_X, L_B, L_CP, L_DP, L_IM = range(9)
+NLV = 9
+
+
+def level_table(nx: int, nz: int, min_columns: int = 2):
+    """Level sizes and offsets into the flat multigrid array; returns (table rows, total size)."""
+    rows, off = [], 0
+    n = nx
+    while True:
+        sizes = [n * nz, (n + 1) * nz, n * (nz + 1), n * nz, n * nz, n * nz, n * nz, n * nz]
+        row = [n]
+        for s in sizes:
+            row.append(off)
+            off += s
+        rows.append(row)
+        if n <= min_columns:
+            break
+        n = (n + 1) // 2
+    return rows, off
+
+
+@ti.func
+def column_level(C: ti.template(), par: ti.template(), i):
+    """Water level of column i: z0 + sum_k F dz (solid cells full)."""
+    eta = par[P_Z0]
+    for k in range(C.shape[2]):
+        eta += (1.0 if C[C_SOLID, i, k] > 0.5 else C[C_F, i, k]) * par[P_DZ]
+    return eta
+
+
+@ti.kernel
+def assemble(C: ND, X: ND, Z: ND, par: ND, mg: ND, lv: ND, dt: float, left: ti.template(), right: ti.template(),
+             top: ti.template(), serial: ti.template()):
+    """Liquid cells, face couplings, ghost distances, diagonal, right-hand side; level 0 of mg.
+
+    Open side boundaries hold the hydrostatic pressure of the adjacent column's water level,
+    p_b = rho g (eta - z), on the boundary face (Dirichlet half a cell from the centres)."""
+    nx = C.shape[1]
+    nz = C.shape[2]
+    dx = par[P_DX]
+    dz = par[P_DZ]
+    tmin = par[P_THETA_MIN]
+    eta_l = column_level(C, par, 0)
+    eta_r = column_level(C, par, nx - 1)
+    ti.loop_config(serialize=serial)
+    for i, k in ti.ndrange(nx, nz):
+        C[C_LIQ, i, k] = 1.0 if (C[C_SOLID, i, k] < 0.5 and C[C_F, i, k] >= 0.5) else 0.0
+    ti.loop_config(serialize=serial)
+    for i, k in ti.ndrange(nx + 1, nz):
+        c = dz * X[F_G, i, k] * X[F_B, i, k] / dx
+        X[F_COEF, i, k] = c
+        if 0 < i < nx:
+            fl = C[C_F, i - 1, k]
+            fr = C[C_F, i, k]
+            X[F_THETA, i, k] = ti.math.clamp(ti.max(fl, fr) - 0.5 + ti.min(fl, fr), tmin, 1.0)
+        else:
+            X[F_THETA, i, k] = 0.5
+    ti.loop_config(serialize=serial)
+    for i, k in ti.ndrange(nx, nz + 1):
+        c = dx * Z[F_G, i, k] * Z[F_B, i, k] / dz
+        Z[F_COEF, i, k] = c
+        if 0 < k < nz:
+            fd = C[C_F, i, k - 1]
+            fu = C[C_F, i, k]
+            Z[F_THETA, i, k] = ti.math.clamp(ti.max(fd, fu) - 0.5 + ti.min(fd, fu), tmin, 1.0)
+        else:
+            Z[F_THETA, i, k] = 0.5
+    oD, oCX, oCZ, oB = lv[0, L_D], lv[0, L_CX], lv[0, L_CZ], lv[0, L_B]
+    ti.loop_config(serialize=serial)
+    for i, k in ti.ndrange(nx, nz):
+        diag = 0.0
+        rhs = 0.0
+        if C[C_LIQ, i, k] > 0.5:
+            # x-faces: left (i) and right (i + 1)
+            for s in ti.static(range(2)):
+                f = i + s
+                n_i = i - 1 + 2 * s
+                c = X[F_COEF, f, k]
+                if c > 0.0:
+                    if 0 <= n_i < nx:
+                        if C[C_LIQ, n_i, k] > 0.5:
+                            diag += c
+                        elif C[C_SOLID, n_i, k] < 0.5:
+                            diag += c / X[F_THETA, f, k]
+                    else:
+                        if ti.static((left if s == 0 else right) == B_OPEN):
+                            diag += 2.0 * c
+                            eta = eta_l if s == 0 else eta_r
+                            zk = par[P_Z0] + (k + 0.5) * dz
+                            rhs -= 2.0 * c * par[P_G] * dt * ti.max(eta - zk, 0.0)  # known value to the right-hand side
+                rhs += (2 * s - 1) * dz * X[F_G, f, k] * X[F_UT, f, k]
+            for s in ti.static(range(2)):
+                f = k + s
+                n_k = k - 1 + 2 * s
+                c = Z[F_COEF, i, f]
+                if c > 0.0:
+                    if 0 <= n_k < nz:
+                        if C[C_LIQ, i, n_k] > 0.5:
+                            diag += c
+                        elif C[C_SOLID, i, n_k] < 0.5:
+                            diag += c / Z[F_THETA, i, f]
+                    elif s == 1:
+                        if ti.static(top == B_OPEN):
+                            diag += 2.0 * c
+                rhs += (2 * s - 1) * dx * Z[F_G, i, f] * Z[F_UT, i, f]
+            C[C_DIAG, i, k] = diag
+            C[C_RHS, i, k] = -rhs
+            mg[oD + i * nz + k] = diag
+        else:
+            C[C_DIAG, i, k] = 1.0
+            C[C_RHS, i, k] = 0.0
+            C[C_Q, i, k] = 0.0
+            mg[oD + i * nz + k] = -1.0  # inactive
+        mg[oB + i * nz + k] = 0.0
+    # couplings between liquid cells only (the rest is in the diagonal or absent)
+    ti.loop_config(serialize=serial)
+    for i, k in ti.ndrange(nx + 1, nz):
+        c = 0.0
+        if 0 < i < nx:
+            if C[C_LIQ, i - 1, k] > 0.5 and C[C_LIQ, i, k] > 0.5:
+                c = X[F_COEF, i, k]
+        mg[oCX + i * nz + k] = c
+    ti.loop_config(serialize=serial)
+    for i, k in ti.ndrange(nx, nz + 1):
+        c = 0.0
+        if 0 < k < nz:
+            if C[C_LIQ, i, k - 1] > 0.5 and C[C_LIQ, i, k] > 0.5:
+                c = Z[F_COEF, i, k]
+        mg[oCZ + i * (nz + 1) + k] = c
+
+
+@ti.func
+def _coarsen(mg: ti.template(), lv: ti.template(), l, nz):
+    """Galerkin coarse operator of level l + 1 from level l (pairs of columns)."""
+    nf = lv[l, L_NX]
+    nc = lv[l + 1, L_NX]
+    fD, fCX, fCZ = lv[l, L_D], lv[l, L_CX], lv[l, L_CZ]
+    cD, cCX, cCZ = lv[l + 1, L_D], lv[l + 1, L_CX], lv[l + 1, L_CZ]
+    for I, k in ti.ndrange(nc, nz):
+        c1 = 2 * I
+        c2 = 2 * I + 1
+        d = 0.0
+        active = 0
+        d1 = mg[fD + c1 * nz + k]
+        if d1 > 0.0:
+            d += d1
+            active = 1
+        if c2 < nf:
+            d2 = mg[fD + c2 * nz + k]
+            if d2 > 0.0:
+                d += d2
+                active = 1
+            d -= 2.0 * mg[fCX + c2 * nz + k]
+        mg[cD + I * nz + k] = d if active == 1 else -1.0
+        mg[cCX + I * nz + k] = mg[fCX + c1 * nz + k]
+    for I, k in ti.ndrange(nc, nz + 1):
+        c2 = 2 * I + 1
+        v = mg[fCZ + (2 * I) * (nz + 1) + k]
+        if c2 < nf:
+            v += mg[fCZ + c2 * (nz + 1) + k]
+        mg[cCZ + I * (nz + 1) + k] = v
+    for k in range(nz):
+        mg[cCX + nc * nz + k] = 0.0
+
+
+@ti.kernel
+def build_levels(mg: ND, lv: ND, nz: ti.i32, nlev: ti.i32):
+    """Every coarse operator and the line factorisations (serial, run-time level loop: compiled
+    once for all grids)."""
+    ti.loop_config(serialize=True)
+    for _ in range(1):
+        for l in range(nlev - 1):
+            _coarsen(mg, lv, l, nz)
+        for l in range(nlev):
+            _factor_lines(mg, lv, l, nz)
+
+
+@ti.func
+def _factor_lines(mg: ti.template(), lv: ti.template(), l, nz):
+    """LU of every column's tridiagonal matrix (it does not change during a solve):
+    cp[k] = c_k / m_k and 1/m_k, m_k = b_k - a_k cp[k-1]."""
+    n = lv[l, L_NX]
+    oD, oCZ, oCP, oIM = lv[l, L_D], lv[l, L_CZ], lv[l, L_CP], lv[l, L_IM]
+    for i in range(n):
+        prev_cp = 0.0
+        for k in range(nz):
+            d = mg[oD + i * nz + k]
+            a = 0.0
+            c = 0.0
+            b = 1.0
+            if d > 0.0:
+                b = d
+                a = -mg[oCZ + i * (nz + 1) + k]
+                c = -mg[oCZ + i * (nz + 1) + k + 1]
+            inv_m = 1.0 / (b - a * prev_cp)
+            prev_cp = c * inv_m
+            mg[oCP + i * nz + k] = prev_cp
+            mg[oIM + i * nz + k] = inv_m
+
+
+@ti.func
+def _line_sweep(mg: ti.template(), lv: ti.template(), l, nz, parity, par: ti.template()):
+    """z-line Gauss-Seidel on the columns of one parity: a tridiagonal solve per column with the
+    factors of :func:`_factor_lines`.  ``par``: a top-level parallel loop (l a compile-time
+    level); else a nested serial loop."""
+    n = lv[l, L_NX]
+    oD, oCX, oCZ, oX, oB, oCP, oDP, oIM = (lv[l, L_D], lv[l, L_CX], lv[l, L_CZ], lv[l, L_X], lv[l, L_B],
+                                           lv[l, L_CP], lv[l, L_DP], lv[l, L_IM])
+    ncol = (n - parity + 1) // 2
+    if ti.static(par):
+        ti.loop_config(serialize=False)
+    for j in range(ncol):
+        i = 2 * j + parity
+        dp = 0.0
+        for k in range(nz):
+            base = i * nz + k
+            rhs = 0.0
+            a = 0.0
+            if mg[oD + base] > 0.0:
+                rhs = mg[oB + base]
+                if i > 0:
+                    rhs += mg[oCX + base] * mg[oX + base - nz]
+                if i + 1 < n:
+                    rhs += mg[oCX + base + nz] * mg[oX + base + nz]
+                a = -mg[oCZ + i * (nz + 1) + k]
+            dp = (rhs - a * dp) * mg[oIM + base]
+            mg[oDP + base] = dp
+        xk = dp
+        mg[oX + i * nz + nz - 1] = xk
+        for kk in range(1, nz):
+            k = nz - 1 - kk
+            xk = mg[oDP + i * nz + k] - mg[oCP + i * nz + k] * xk
+            mg[oX + i * nz + k] = xk
+
+
+@ti.func
+def _residual(mg: ti.template(), lv: ti.template(), l, i, k, nz):
+    n = lv[l, L_NX]
+    oD, oCX, oCZ, oX, oB = lv[l, L_D], lv[l, L_CX], lv[l, L_CZ], lv[l, L_X], lv[l, L_B]
+    r = 0.0
+    d = mg[oD + i * nz + k]
+    if d > 0.0:
+        x = mg[oX + i * nz + k]
+        r = mg[oB + i * nz + k] - d * x
+        if i > 0:
+            r += mg[oCX + i * nz + k] * mg[oX + (i - 1) * nz + k]
+        if i + 1 < n:
+            r += mg[oCX + (i + 1) * nz + k] * mg[oX + (i + 1) * nz + k]
+        if k > 0:
+            r += mg[oCZ + i * (nz + 1) + k] * mg[oX + i * nz + k - 1]
+        if k + 1 < nz:
+            r += mg[oCZ + i * (nz + 1) + k + 1] * mg[oX + i * nz + k + 1]
+    return r
+
+
+@ti.func
+def _restrict(mg: ti.template(), lv: ti.template(), l, nz, par: ti.template()):
+    """Coarse right-hand side = sum of the children's residuals; coarse solution = 0."""
+    nf = lv[l, L_NX]
+    nc = lv[l + 1, L_NX]
+    cX, cB = lv[l + 1, L_X], lv[l + 1, L_B]
+    if ti.static(par):
+        ti.loop_config(serialize=False)
+    for I, k in ti.ndrange(nc, nz):
+        r = _residual(mg, lv, l, 2 * I, k, nz)
+        if 2 * I + 1 < nf:
+            r += _residual(mg, lv, l, 2 * I + 1, k, nz)
+        mg[cB + I * nz + k] = r
+        mg[cX + I * nz + k] = 0.0
+
+
+@ti.func
+def _prolong(mg: ti.template(), lv: ti.template(), l, nz, par: ti.template()):
+    nf = lv[l, L_NX]
+    fD, fX, cX = lv[l, L_D], lv[l, L_X], lv[l + 1, L_X]
+    if ti.static(par):
+        ti.loop_config(serialize=False)
+    for i, k in ti.ndrange(nf, nz):
+        if mg[fD + i * nz + k] > 0.0:
+            mg[fX + i * nz + k] += OVERCORRECT * mg[cX + (i // 2) * nz + k]
+
+
+@ti.func
+def _coarsest(mg: ti.template(), lv: ti.template(), lc, nz):
+    for s in range(3):
+        _line_sweep(mg, lv, lc, nz, 0, False)
+        _line_sweep(mg, lv, lc, nz, 1, False)
+        _line_sweep(mg, lv, lc, nz, 1, False)
+        _line_sweep(mg, lv, lc, nz, 0, False)
+
+
+@ti.kernel
+def vcycle_serial(mg: ND, lv: ND, nz: ti.i32, nlev: ti.i32):
+    """One symmetric V-cycle for A x = b on level 0 (x = 0 on entry), all in one thread.
+    The levels are a run-time loop, so this kernel is compiled once for every grid."""
+    ti.loop_config(serialize=True)
+    for _ in range(1):
+        for l in range(nlev - 1):
+            _line_sweep(mg, lv, l, nz, 0, False)
+            _line_sweep(mg, lv, l, nz, 1, False)
+            _restrict(mg, lv, l, nz, False)
+        _coarsest(mg, lv, nlev - 1, nz)
+        for ll in range(nlev - 1):
+            l = nlev - 2 - ll
+            _prolong(mg, lv, l, nz, False)
+            _line_sweep(mg, lv, l, nz, 1, False)
+            _line_sweep(mg, lv, l, nz, 0, False)
+
+
+@ti.kernel
+def vcycle_parallel(mg: ND, lv: ND, nz: ti.i32, nlev: ti.template(), npar: ti.template()):
+    """The same V-cycle with the first ``npar`` (large) levels as parallel loops, the rest serial."""
+    for l in ti.static(range(nlev - 1)):
+        if ti.static(l < npar):
+            _line_sweep(mg, lv, l, nz, 0, True)
+            _line_sweep(mg, lv, l, nz, 1, True)
+            _restrict(mg, lv, l, nz, True)
+        else:
+            ti.loop_config(serialize=True)
+            for _ in range(1):
+                _line_sweep(mg, lv, l, nz, 0, False)
+                _line_sweep(mg, lv, l, nz, 1, False)
+                _restrict(mg, lv, l, nz, False)
+    ti.loop_config(serialize=True)
+    for _ in range(1):
+        _coarsest(mg, lv, nlev - 1, nz)
+    for l in ti.static(range(nlev - 2, -1, -1)):
+        if ti.static(l < npar):
+            _prolong(mg, lv, l, nz, True)
+            _line_sweep(mg, lv, l, nz, 1, True)
+            _line_sweep(mg, lv, l, nz, 0, True)
+        else:
+            ti.loop_config(serialize=True)
+            for _ in range(1):
+                _prolong(mg, lv, l, nz, False)
+                _line_sweep(mg, lv, l, nz, 1, False)
+                _line_sweep(mg, lv, l, nz, 0, False)
+
+
+@ti.func
+def _apply_a(mg: ti.template(), lv: ti.template(), vec: ti.template(), vi: ti.template(), i, k, nz):
+    """(A v)(i, k) on level 0 for a vector stored in vec[vi, i, k]."""
+    n = lv[0, L_NX]
+    oD, oCX, oCZ = lv[0, L_D], lv[0, L_CX], lv[0, L_CZ]
+    r = 0.0
+    d = mg[oD + i * nz + k]
+    if d > 0.0:
+        r = d * vec[vi, i, k]
+        if i > 0:
+            r -= mg[oCX + i * nz + k] * vec[vi, i - 1, k]
+        if i + 1 < n:
+            r -= mg[oCX + (i + 1) * nz + k] * vec[vi, i + 1, k]
+        if k > 0:
+            r -= mg[oCZ + i * (nz + 1) + k] * vec[vi, i, k - 1]
+        if k + 1 < nz:
+            r -= mg[oCZ + i * (nz + 1) + k + 1] * vec[vi, i, k + 1]
+    return r
+
+
+# PCG vectors: cg[0] = x, cg[1] = r, cg[2] = z, cg[3] = p, cg[4] = A p; sc = [rz, alpha, beta, rr, bb]
+V_X, V_R, V_Z, V_P, V_AP = range(5)
+
+
+@ti.kernel
+def pcg_start(C: ND, mg: ND, lv: ND, cg: ND, sc: ND, serial: ti.template()) -> float:
+    """x = the warm start q, r = b - A x; returns |b|^2."""
+    nx = C.shape[1]
+    nz = C.shape[2]
+    bb = 0.0
+    ti.loop_config(serialize=serial)
+    for i, k in ti.ndrange(nx, nz):
+        cg[V_X, i, k] = C[C_Q, i, k] if C[C_LIQ, i, k] > 0.5 else 0.0
+    ti.loop_config(serialize=serial)
+    for i, k in ti.ndrange(nx, nz):
+        b = C[C_RHS, i, k]
+        r = 0.0
+        if C[C_LIQ, i, k] > 0.5:
+            r = b - _apply_a(mg, lv, cg, V_X, i, k, nz)
+        cg[V_R, i, k] = r
+        bb += b * b
+    return bb
+
+
+@ti.kernel
+def precondition_in(mg: ND, lv: ND, cg: ND, jacobi: ti.template(), serial: ti.template()):
+    """Level-0 right-hand side of the V-cycle = r (Jacobi: z = r / diag directly)."""
+    nx = cg.shape[1]
+    nz = cg.shape[2]
+    oD, oX, oB = lv[0, L_D], lv[0, L_X], lv[0, L_B]
+    ti.loop_config(serialize=serial)
+    for i, k in ti.ndrange(nx, nz):
+        if ti.static(jacobi):
+            d = mg[oD + i * nz + k]
+            cg[V_Z, i, k] = cg[V_R, i, k] / d if d > 0.0 else 0.0
+        else:
+            mg[oB + i * nz + k] = cg[V_R, i, k]
+            mg[oX + i * nz + k] = 0.0
+
+
+@ti.kernel
+def pcg_direction(mg: ND, lv: ND, cg: ND, sc: ND, first: ti.i32, jacobi: ti.template(), serial: ti.template()):
+    """z from the V-cycle; rz = r.z; p = z + (rz / rz_old) p."""
+    nx = cg.shape[1]
+    nz = cg.shape[2]
+    oX = lv[0, L_X]
+    rz = 0.0
+    ti.loop_config(serialize=serial)
+    for i, k in ti.ndrange(nx, nz):
+        if ti.static(not jacobi):
+            cg[V_Z, i, k] = mg[oX + i * nz + k]
+        rz += cg[V_R, i, k] * cg[V_Z, i, k]
+    beta = 0.0
+    if first == 0 and sc[0] != 0.0:
+        beta = rz / sc[0]
+    ti.loop_config(serialize=serial)
+    for i, k in ti.ndrange(nx, nz):
+        cg[V_P, i, k] = cg[V_Z, i, k] + beta * cg[V_P, i, k]
+    sc[0] = rz
+
+
+@ti.kernel
+def pcg_step(mg: ND, lv: ND, cg: ND, sc: ND, serial: ti.template()) -> float:
+    """alpha = rz / p.Ap; x += alpha p; r -= alpha A p; returns |r|^2."""
+    nx = cg.shape[1]
+    nz = cg.shape[2]
+    pap = 0.0
+    ti.loop_config(serialize=serial)
+    for i, k in ti.ndrange(nx, nz):
+        ap = _apply_a(mg, lv, cg, V_P, i, k, nz)
+        cg[V_AP, i, k] = ap
+        pap += cg[V_P, i, k] * ap
+    alpha = 0.0
+    if pap > 0.0:
+        alpha = sc[0] / pap
+    rr = 0.0
+    ti.loop_config(serialize=serial)
+    for i, k in ti.ndrange(nx, nz):
+        cg[V_X, i, k] += alpha * cg[V_P, i, k]
+        r = cg[V_R, i, k] - alpha * cg[V_AP, i, k]
+        cg[V_R, i, k] = r
+        rr += r * r
+    return rr
+
+
+@ti.kernel
+def pcg_finish(C: ND, cg: ND, par: ND, dt: float, serial: ti.template()):
+    """q = x on liquid cells; p = rho q / dt there, 0 elsewhere."""
+    nx = C.shape[1]
+    nz = C.shape[2]
+    ti.loop_config(serialize=serial)
+    for i, k in ti.ndrange(nx, nz):
+        q = cg[V_X, i, k] if C[C_LIQ, i, k] > 0.5 else 0.0
+        C[C_Q, i, k] = q
+        C[C_P, i, k] = par[P_RHO] * q / dt
+
+
+@ti.kernel
+def set_guess(C: ND, cg: ND, par: ND, dt: float, serial: ti.template()):
+    """Warm start: q = p dt / rho from the last step's pressure (q scales with the step)."""
+    nx = C.shape[1]
+    nz = C.shape[2]
+    ti.loop_config(serialize=serial)
+    for i, k in ti.ndrange(nx, nz):
+        C[C_Q, i, k] = C[C_P, i, k] * dt / par[P_RHO]
+
+
+@ti.func
+def _vcycle_nested(mg: ti.template(), lv: ti.template(), nz, nlev):
+    for l in range(nlev - 1):
+        _line_sweep(mg, lv, l, nz, 0, False)
+        _line_sweep(mg, lv, l, nz, 1, False)
+        _restrict(mg, lv, l, nz, False)
+    _coarsest(mg, lv, nlev - 1, nz)
+    for ll in range(nlev - 1):
+        l = nlev - 2 - ll
+        _prolong(mg, lv, l, nz, False)
+        _line_sweep(mg, lv, l, nz, 1, False)
+        _line_sweep(mg, lv, l, nz, 0, False)
+
+
+@ti.kernel
+def pcg_solve_serial(C: ND, mg: ND, lv: ND, cg: ND, sc: ND, nlev: ti.i32, tol2: float, max_it: ti.i32,
+                     jacobi: ti.template()) -> ti.i32:
+    """The whole PCG solve in one launch, one thread (small grids, where launches cost more
+    than the work).  Starts from cg[V_X] = the warm start; returns the iterations, stores
+    |r|^2 in sc[3] and |b|^2 in sc[4]."""
+    nx = C.shape[1]
+    nz = C.shape[2]
+    oD, oX, oB = lv[0, L_D], lv[0, L_X], lv[0, L_B]
+    iters = 0
+    ti.loop_config(serialize=True)
+    for _ in range(1):
+        bb = 0.0
+        rr = 0.0
+        for i, k in ti.ndrange(nx, nz):
+            cg[V_X, i, k] = C[C_Q, i, k] if C[C_LIQ, i, k] > 0.5 else 0.0
+        for i, k in ti.ndrange(nx, nz):
+            b = C[C_RHS, i, k]
+            r = 0.0
+            if C[C_LIQ, i, k] > 0.5:
+                r = b - _apply_a(mg, lv, cg, V_X, i, k, nz)
+            cg[V_R, i, k] = r
+            bb += b * b
+            rr += r * r
+        rz_old = 0.0
+        if bb > 0.0:
+            for it in range(max_it):
+                # z = M^-1 r
+                if ti.static(jacobi):
+                    for i, k in ti.ndrange(nx, nz):
+                        d = mg[oD + i * nz + k]
+                        cg[V_Z, i, k] = cg[V_R, i, k] / d if d > 0.0 else 0.0
+                else:
+                    for i, k in ti.ndrange(nx, nz):
+                        mg[oB + i * nz + k] = cg[V_R, i, k]
+                        mg[oX + i * nz + k] = 0.0
+                    _vcycle_nested(mg, lv, nz, nlev)
+                    for i, k in ti.ndrange(nx, nz):
+                        cg[V_Z, i, k] = mg[oX + i * nz + k]
+                rz = 0.0
+                for i, k in ti.ndrange(nx, nz):
+                    rz += cg[V_R, i, k] * cg[V_Z, i, k]
+                beta = 0.0
+                if it > 0 and rz_old != 0.0:
+                    beta = rz / rz_old
+                rz_old = rz
+                pap = 0.0
+                for i, k in ti.ndrange(nx, nz):
+                    cg[V_P, i, k] = cg[V_Z, i, k] + beta * cg[V_P, i, k]
+                for i, k in ti.ndrange(nx, nz):
+                    ap = _apply_a(mg, lv, cg, V_P, i, k, nz)
+                    cg[V_AP, i, k] = ap
+                    pap += cg[V_P, i, k] * ap
+                alpha = 0.0
+                if pap > 0.0:
+                    alpha = rz / pap
+                rr = 0.0
+                for i, k in ti.ndrange(nx, nz):
+                    cg[V_X, i, k] += alpha * cg[V_P, i, k]
+                    r = cg[V_R, i, k] - alpha * cg[V_AP, i, k]
+                    cg[V_R, i, k] = r
+                    rr += r * r
+                iters = it + 1
+                if rr <= tol2 * bb or not (rr < 1e300):
+                    break
+        sc[3] = rr
+        sc[4] = bb
+    return iters

@@ -1,0 +1,197 @@
+"""VOF free surface: donor-acceptor advection with porosity (eq. 4), volume bookkeeping, time step.
+
+gamma_v dF/dt + d(gamma_x u F)/dx + d(gamma_z w F)/dz = 0 with the donor-acceptor fluxes of
+Hirt & Nichols (1981) as CADMAS-SURF writes them (cadmas.md section 4).  Through a face with
+|C| = dt gamma_f |u| (a length), donor D (upwind), acceptor A, DM upwind of D:
+
+    F_AD = F_D if D's interface is parallel to the flux (its normal across it), else F_A
+    F_DM = max(F_DM, F_D)   (1 beyond a wall or in a solid cell; >= 0.1 for an isolated drop)
+    CF   = max((F_DM - F_AD)|C| - (F_DM - F_D) gamma_v,D h_D, 0)
+    dF   = min(F_AD |C| + CF, F_D gamma_v,D h_D)          (volume per unit face area)
+
+F^{n+1} = F + sum(+-dF A_f)/(gamma_v dx dz).  The interface orientation of a cell is the axis
+of the larger component of grad F (central differences).  Afterwards F < 1e-6 is cut to 0
+and F > 1 - 1e-6 to 1 (cadmas.md, vf_fcut01); F < 0 and F > 1 from fluxes through two
+faces at once are clipped the same way; every clipped volume is added up and reported.
+"""
+import taichi as ti
+
+from .layout import (B_INFLOW, B_OPEN, C_F, C_FNEW, C_GV, C_ORIENT, C_P, C_SOLID, F_FLUX, F_G, F_U, P_DX,
+                     P_DZ, P_NU)
+
+ND = ti.types.ndarray()
+EPS = 1e-6
+# stats slots
+S_CUT_LOSS, S_CUT_GAIN, S_BOUNDARY_IN, S_VOLUME = range(4)
+
+
+@ti.func
+def _donor_acceptor(c_abs, fd, fa, fdm, gvh, parallel):
+    fad = fd if parallel else fa
+    fdm2 = ti.max(fdm, fd)
+    if fdm2 < EPS and fa < EPS:
+        fdm2 = ti.max(fdm2, 0.1)
+    cf = ti.max((fdm2 - fad) * c_abs - (fdm2 - fd) * gvh, 0.0)
+    return ti.min(fad * c_abs + cf, fd * gvh)
+
+
+@ti.kernel
+def advect(C: ND, X: ND, Z: ND, par: ND, stats: ND, dt: float, left: ti.template(), right: ti.template(),
+           top: ti.template(), serial: ti.template()):
+    nx = C.shape[1]
+    nz = C.shape[2]
+    dx = par[P_DX]
+    dz = par[P_DZ]
+    # interface orientation: 1 = normal along z (horizontal interface), 0 = along x
+    ti.loop_config(serialize=serial)
+    for i, k in ti.ndrange(nx, nz):
+        f = C[C_F, i, k]
+        fl = C[C_F, ti.max(i - 1, 0), k]
+        fr = C[C_F, ti.min(i + 1, nx - 1), k]
+        fd = C[C_F, i, ti.max(k - 1, 0)]
+        fu = C[C_F, i, ti.min(k + 1, nz - 1)]
+        if C[C_SOLID, ti.max(i - 1, 0), k] > 0.5:
+            fl = f
+        if C[C_SOLID, ti.min(i + 1, nx - 1), k] > 0.5:
+            fr = f
+        if C[C_SOLID, i, ti.max(k - 1, 0)] > 0.5:
+            fd = f
+        if C[C_SOLID, i, ti.min(k + 1, nz - 1)] > 0.5:
+            fu = f
+        gx = (fr - fl) / dx
+        gz = (fu - fd) / dz
+        C[C_ORIENT, i, k] = 1.0 if ti.abs(gz) >= ti.abs(gx) else 0.0
+    # x-face fluxes (signed, toward +x, as a length)
+    ti.loop_config(serialize=serial)
+    for i, k in ti.ndrange(nx + 1, nz):
+        u = X[F_U, i, k]
+        flux = 0.0
+        if X[F_G, i, k] > 0.0 and u != 0.0:
+            c_abs = dt * X[F_G, i, k] * ti.abs(u)
+            if 0 < i < nx:
+                d = i - 1 if u > 0.0 else i
+                a = i if u > 0.0 else i - 1
+                dm = i - 2 if u > 0.0 else i + 1
+                fd = C[C_F, d, k]
+                fa = C[C_F, a, k]
+                fdm = 1.0
+                if 0 <= dm < nx:
+                    fdm = 1.0 if C[C_SOLID, dm, k] > 0.5 else C[C_F, dm, k]
+                flux = _donor_acceptor(c_abs, fd, fa, fdm, C[C_GV, d, k] * dx, C[C_ORIENT, d, k] > 0.5)
+            else:
+                inner = 0 if i == 0 else nx - 1
+                outward = (i == 0 and u < 0.0) or (i == nx and u > 0.0)
+                # boundary: outflow carries the inner cell's water; inflow brings the same (zero gradient)
+                flux = ti.min(C[C_F, inner, k] * c_abs, C[C_F, inner, k] * C[C_GV, inner, k] * dx) if outward \
+                    else C[C_F, inner, k] * c_abs
+            flux = flux if u > 0.0 else -flux
+        X[F_FLUX, i, k] = flux
+    ti.loop_config(serialize=serial)
+    for i, k in ti.ndrange(nx, nz + 1):
+        w = Z[F_U, i, k]
+        flux = 0.0
+        if Z[F_G, i, k] > 0.0 and w != 0.0:
+            c_abs = dt * Z[F_G, i, k] * ti.abs(w)
+            if 0 < k < nz:
+                d = k - 1 if w > 0.0 else k
+                a = k if w > 0.0 else k - 1
+                dm = k - 2 if w > 0.0 else k + 1
+                fd = C[C_F, i, d]
+                fa = C[C_F, i, a]
+                fdm = 1.0
+                if 0 <= dm < nz:
+                    fdm = 1.0 if C[C_SOLID, i, dm] > 0.5 else C[C_F, i, dm]
+                flux = _donor_acceptor(c_abs, fd, fa, fdm, C[C_GV, i, d] * dz, C[C_ORIENT, i, d] < 0.5)
+            elif k == nz:
+                if w > 0.0:  # out through the top
+                    flux = ti.min(C[C_F, i, nz - 1] * c_abs, C[C_F, i, nz - 1] * C[C_GV, i, nz - 1] * dz)
+            flux = flux if w > 0.0 else -flux
+        Z[F_FLUX, i, k] = flux
+    # update, cut, count
+    cut_loss = 0.0
+    cut_gain = 0.0
+    boundary = 0.0
+    vol = 0.0
+    ti.loop_config(serialize=serial)
+    for i, k in ti.ndrange(nx, nz):
+        gv = C[C_GV, i, k]
+        f = 0.0
+        if C[C_SOLID, i, k] < 0.5:
+            f = C[C_F, i, k] + ((X[F_FLUX, i, k] - X[F_FLUX, i + 1, k]) / dx
+                                + (Z[F_FLUX, i, k] - Z[F_FLUX, i, k + 1]) / dz) / gv
+        g = ti.math.clamp(f, 0.0, 1.0)
+        if g < EPS:
+            g = 0.0
+        if g > 1.0 - EPS:
+            g = 1.0
+        dv = (f - g) * gv * dx * dz  # > 0: volume removed by the cut
+        if dv > 0.0:
+            cut_loss += dv
+        else:
+            cut_gain -= dv
+        C[C_FNEW, i, k] = g
+        vol += g * gv * dx * dz
+    ti.loop_config(serialize=serial)
+    for k in range(nz):
+        boundary += (X[F_FLUX, 0, k] - X[F_FLUX, nx, k]) * dz
+    ti.loop_config(serialize=serial)
+    for i in range(nx):
+        boundary += (Z[F_FLUX, i, 0] - Z[F_FLUX, i, nz]) * dx
+    ti.loop_config(serialize=serial)
+    for i, k in ti.ndrange(nx, nz):
+        C[C_F, i, k] = C[C_FNEW, i, k]
+    stats[S_CUT_LOSS] += cut_loss
+    stats[S_CUT_GAIN] += cut_gain
+    stats[S_BOUNDARY_IN] += boundary
+    stats[S_VOLUME] = vol
+
+
+@ti.kernel
+def stable_dt(C: ND, X: ND, Z: ND, par: ND, out: ND, serial: ti.template()):
+    """out = [flux-Courant limit (s), viscous limit (s), largest speed (m/s), first bad cell or -1]."""
+    nx = C.shape[1]
+    nz = C.shape[2]
+    dx = par[P_DX]
+    dz = par[P_DZ]
+    rate = 0.0
+    vmax = 0.0
+    # column maxima first: one atomic per column instead of per face (contention)
+    ti.loop_config(serialize=serial)
+    for i in range(nx + 1):
+        r_col = 0.0
+        v_col = 0.0
+        il = ti.max(i - 1, 0)
+        ir = ti.min(i, nx - 1)
+        for k in range(nz):
+            if C[C_F, il, k] > 0.0 or C[C_F, ir, k] > 0.0:
+                u = X[F_U, i, k]
+                pore = ti.min(C[C_GV, il, k], C[C_GV, ir, k]) * dx * dz
+                r_col = ti.max(r_col, dz * X[F_G, i, k] * ti.abs(u) / ti.max(pore, 1e-30))
+                v_col = ti.max(v_col, ti.abs(u))
+        ti.atomic_max(rate, r_col)
+        ti.atomic_max(vmax, v_col)
+    ti.loop_config(serialize=serial)
+    for i in range(nx):
+        r_col = 0.0
+        v_col = 0.0
+        for k in range(nz + 1):
+            kl = ti.max(k - 1, 0)
+            kr = ti.min(k, nz - 1)
+            if C[C_F, i, kl] > 0.0 or C[C_F, i, kr] > 0.0:
+                w = Z[F_U, i, k]
+                pore = ti.min(C[C_GV, i, kl], C[C_GV, i, kr]) * dx * dz
+                r_col = ti.max(r_col, dx * Z[F_G, i, k] * ti.abs(w) / ti.max(pore, 1e-30))
+                v_col = ti.max(v_col, ti.abs(w))
+        ti.atomic_max(rate, r_col)
+        ti.atomic_max(vmax, v_col)
+    bad = -1
+    ti.loop_config(serialize=True)
+    for i, k in ti.ndrange(nx, nz):
+        v = C[C_F, i, k] + C[C_P, i, k] + X[F_U, i, k] + Z[F_U, i, k]
+        if not (ti.abs(v) < 1e30) and bad < 0:
+            bad = i * nz + k
+    out[0] = 1.0 / rate if rate > 0.0 else 1e30
+    nu = par[P_NU]
+    out[1] = 0.5 / (nu * (1.0 / (dx * dx) + 1.0 / (dz * dz))) if nu > 0.0 else 1e30
+    out[2] = vmax
+    out[3] = bad
