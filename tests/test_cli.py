@@ -54,3 +54,7 @@ def test_flume_scene_quick_run(tmp_path):
         assert f.attrs["status"] == "finished"
         assert f["flume/snapshots/F"].shape[0] >= 3
     assert (tmp_path / "db" / "animation.gif").exists()
+    assert (tmp_path / "db" / "porosity.png").exists()
+    r = tisim("render", str(tmp_path / "db" / "result.h5"))
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert len(list((tmp_path / "db" / "replay").glob("frame_*.png"))) >= 3

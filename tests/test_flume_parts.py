@@ -115,3 +115,22 @@ def test_porosity_frame_shows_solid_porous_and_clear(tmp_path):
     assert solid[0] == solid[1] == solid[2] and solid[0] < 128, f"obstacles are drawn dark grey, got {solid}"
     assert clear.sum() > rubble.sum(), f"porosity 1 is drawn brighter than porosity 0.4: {clear}, {rubble}"
     assert rubble[0] != rubble[2], "rubble is coloured by its porosity, not grey"
+
+
+def test_smagorinsky_eddy_viscosity_of_a_uniform_shear():
+    """u = S z: |S| = sqrt(2 S_ij S_ij) = S, so nu_t = (C_s sqrt(dx dz))^2 S exactly."""
+    import numpy as np
+
+    from tisim.flume import momentum
+    from tisim.flume.layout import C_NUT, F_U
+
+    S, cs = 2.0, 0.15
+    m = FlumeModel(parse(FlumeOptions, dict(x=[0.0, 2.0], z=[0.0, 1.0], dx=0.1, dz=0.05, top="wall",
+                                            water={"level": 2.0}, eddy_viscosity="smagorinsky",
+                                            smagorinsky_constant=cs)))
+    X = m.X.to_numpy()
+    X[F_U] = S * m.grid.zc()[None, :]
+    m.X.from_numpy(X)
+    momentum.predictor(m.C, m.X, m.Z, m.par, 1e-4, m.no_slip, m.left, m.right, m.top, True, m.serial)
+    nut = m.C.to_numpy()[C_NUT][5:15, 2:-2]
+    assert np.allclose(nut, cs ** 2 * 0.1 * 0.05 * S, rtol=1e-12), f"nu_t {nut.mean():.4g}"

@@ -204,6 +204,8 @@ class Simulation:
             self.writer.set_attrs("/", time_units="s", length_units="m",
                                   coordinates="x horizontal toward the shore, z up from SWL; per metre width")
             ad.write_static(self.writer, self.model)
+            if hasattr(ad, "static_frames"):
+                ad.static_frames(self.out_dir, self.model, self.options.output, self.options.run.name)
 
     # ------------------------------------------------------------------ stepping
     def _warmup(self):

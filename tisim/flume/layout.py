@@ -10,8 +10,8 @@ costs ~5 us per launch here) while each channel is a contiguous [i, k] plane for
 """
 
 # cell channels
-C_F, C_P, C_GV, C_LV, C_DIAG, C_LIQ, C_SOLID, C_FNEW, C_RHS, C_Q, C_ORIENT, C_DAMP, C_CM = range(13)
-NC = 13
+C_F, C_P, C_GV, C_LV, C_DIAG, C_LIQ, C_SOLID, C_FNEW, C_RHS, C_Q, C_ORIENT, C_DAMP, C_CM, C_NUT = range(14)
+NC = 14
 
 # face channels (x and z faces alike)
 F_U, F_UT, F_G, F_L, F_B, F_R1, F_R2, F_LVF, F_GVF, F_KNOWN, F_COEF, F_FLUX, F_THETA = range(13)

@@ -52,6 +52,7 @@ class FlumeModel:
         self.top = B_OPEN if o.top == "open" else B_WALL
         self.serial = bool(runtime.is_cpu() and g.cells < SERIAL_BELOW)
         self.no_slip = 1 if o.wall_slip == "no_slip" else 0
+        self.smagorinsky = o.eddy_viscosity == "smagorinsky"
         f = runtime.np_real()
         nd = lambda dtype, *shape: runtime.ndarray("flume", dtype, shape)  # noqa: E731
         self.C = nd("f", NC, nx, nz)
@@ -70,6 +71,8 @@ class FlumeModel:
         self.dtinfo = nd("f", 4)
         self._n_arrays = 11
         self.jacobi = o.solver.preconditioner == "jacobi"
+        # float32 cannot reach residuals far below its epsilon (1.2e-7 times the rhs norm)
+        self.tolerance = max(o.solver.tolerance, 2e-6) if runtime.info().precision == "32" else o.solver.tolerance
         # geometry and initial water (numpy)
         por = build_porosity(g, o)
         self.porosity = por
@@ -136,7 +139,7 @@ class FlumeModel:
         dt = float(self.dt if dt is None else dt)
         s = self.serial
         L, R, T = self.left, self.right, self.top
-        momentum.predictor(self.C, self.X, self.Z, self.par, dt, self.no_slip, L, R, T, s)
+        momentum.predictor(self.C, self.X, self.Z, self.par, dt, self.no_slip, L, R, T, self.smagorinsky, s)
         pressure.assemble(self.C, self.X, self.Z, self.par, self.mg, self.lv, dt, L, R, T, s)
         if not self.jacobi:
             pressure.build_levels(self.mg, self.lv, self.grid.nz, self.nlev)
@@ -155,14 +158,11 @@ class FlumeModel:
         pressure.set_guess(self.C, self.cg, self.par, dt, s)
         if s:
             it = pressure.pcg_solve_serial(self.C, self.mg, self.lv, self.cg, self.sc, self.nlev,
-                                           o.tolerance ** 2, o.max_iterations, self.jacobi)
+                                           self.tolerance ** 2, o.max_iterations, self.jacobi)
             sc = self.sc.to_numpy()
             rr, bb = float(sc[3]), float(sc[4])
-            if bb > 0.0 and (not rr <= o.tolerance ** 2 * bb):
-                raise FlumeError(
-                    f"pressure solve did not converge at t = {self.time:.6g} s (step {self.step_count}): "
-                    f"relative residual {math.sqrt(rr / bb) if math.isfinite(rr) else rr:.3g} after {it} iterations "
-                    f"(flume.solver.tolerance = {o.tolerance:g}, max_iterations = {o.max_iterations})")
+            if bb > 0.0 and (not rr <= self.tolerance ** 2 * bb):
+                raise self._not_converged(it, rr, bb)
             bb = bb if bb > 0 else 0.0
         else:
             it, rr, bb = self._solve_parallel(dt, o)
@@ -176,7 +176,7 @@ class FlumeModel:
         bb = pressure.pcg_start(self.C, self.mg, self.lv, self.cg, self.sc, s)
         it, rr = 0, 0.0
         if bb > 0.0:
-            tol2 = (o.tolerance ** 2) * bb
+            tol2 = (self.tolerance ** 2) * bb
             nz = self.grid.nz
             while True:
                 pressure.precondition_in(self.mg, self.lv, self.cg, self.jacobi, s)
@@ -191,11 +191,15 @@ class FlumeModel:
                 if rr <= tol2:
                     break
                 if it >= o.max_iterations or not math.isfinite(rr):
-                    raise FlumeError(
-                        f"pressure solve did not converge at t = {self.time:.6g} s (step {self.step_count}): "
-                        f"relative residual {math.sqrt(rr / bb):.3g} after {it} iterations "
-                        f"(flume.solver.tolerance = {o.tolerance:g}, max_iterations = {o.max_iterations})")
+                    raise self._not_converged(it, rr, bb)
         return it, rr, bb
+
+    def _not_converged(self, it, rr, bb) -> "FlumeError":
+        o = self.options.solver
+        rel = math.sqrt(rr / bb) if math.isfinite(rr) else rr
+        return FlumeError(f"pressure solve did not converge at t = {self.time:.6g} s (step {self.step_count}): "
+                          f"relative residual {rel:.3g} after {it} iterations (flume.solver.tolerance = "
+                          f"{self.tolerance:g}, max_iterations = {o.max_iterations})")
 
     def _next_dt(self, dt):
         t = self.options.time

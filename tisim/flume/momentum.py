@@ -14,15 +14,17 @@ gamma_v D u, which are implicit (linearised in |V|):
 so the pressure and the other forces share one denominator (a porous column at rest stays
 exactly hydrostatic).  Advection: CADMAS's donor blend, alpha x first-order upwind +
 (1 - alpha) x central (cadmas.md section 2a), fluxes lambda_x u at cell centres and
-lambda_z w at cell corners.  Viscosity nu (+ Smagorinsky nu_t) with the Laplacian.
+lambda_z w at cell corners.  Viscosity: nu + nu_t with the Laplacian (nu_t of the face the
+mean of its cells'), nu_t from the Smagorinsky model when asked, (C_s sqrt(dx dz))^2 |S| with
+|S| = sqrt(2 S_ij S_ij) at cell centres, in liquid cells only.
 """
 import taichi as ti
 
 from .pressure import column_level
 
-from .layout import (B_INFLOW, B_OPEN, B_WALL, C_DAMP, C_F, C_LIQ, C_Q, C_SOLID, F_B, F_G, F_GVF, F_KNOWN, F_L,
+from .layout import (B_INFLOW, B_OPEN, B_WALL, C_DAMP, C_F, C_LIQ, C_NUT, C_Q, C_SOLID, F_B, F_G, F_GVF, F_KNOWN, F_L,
                      F_LVF, F_R1, F_R2, F_THETA, F_U, F_UT, P_ALPHA, P_DX, P_DZ, P_G, P_INFLOW_TOP, P_INFLOW_U,
-                     P_NU, P_Z0)
+                     P_NU, P_NUT_CS, P_Z0)
 
 ND = ti.types.ndarray()
 
@@ -64,18 +66,35 @@ def _w_at(Z: ti.template(), i, k, nx, sgn_left, sgn_right):
 
 @ti.kernel
 def predictor(C: ND, X: ND, Z: ND, par: ND, dt: float, no_slip: ti.i32, left: ti.template(),
-              right: ti.template(), top: ti.template(), serial: ti.template()):
+              right: ti.template(), top: ti.template(), smagorinsky: ti.template(), serial: ti.template()):
     """u~, w~ and the pressure coefficient beta on every face that holds or touches water."""
     nx = C.shape[1]
     nz = C.shape[2]
     dx = par[P_DX]
     dz = par[P_DZ]
     a = par[P_ALPHA]
-    nu = par[P_NU]
+    nu0 = par[P_NU]
     g = par[P_G]
     sgn = 1.0 - 2.0 * no_slip
     sl = sgn if ti.static(left == B_WALL) else 1.0
     sr = sgn if ti.static(right == B_WALL) else 1.0
+    if ti.static(smagorinsky):
+        cs2 = (par[P_NUT_CS] ** 2) * dx * dz
+        ti.loop_config(serialize=serial)
+        for i, k in ti.ndrange(nx, nz):
+            nut = 0.0
+            if C[C_F, i, k] >= 0.5 and C[C_SOLID, i, k] < 0.5:
+                sxx = (X[F_U, i + 1, k] - X[F_U, i, k]) / dx
+                szz = (Z[F_U, i, k + 1] - Z[F_U, i, k]) / dz
+                kd = ti.max(k - 1, 0)
+                ku = ti.min(k + 1, nz - 1)
+                il = ti.max(i - 1, 0)
+                ir = ti.min(i + 1, nx - 1)
+                dudz = 0.5 * (X[F_U, i, ku] + X[F_U, i + 1, ku] - X[F_U, i, kd] - X[F_U, i + 1, kd]) / ((ku - kd) * dz)
+                dwdx = 0.5 * (Z[F_U, ir, k] + Z[F_U, ir, k + 1] - Z[F_U, il, k] - Z[F_U, il, k + 1]) / ((ir - il) * dx)
+                sxz = 0.5 * (dudz + dwdx)
+                nut = cs2 * ti.sqrt(2.0 * (sxx * sxx + szz * szz + 2.0 * sxz * sxz))
+            C[C_NUT, i, k] = nut
     ti.loop_config(serialize=serial)
     for i, k in ti.ndrange((1, nx), nz):  # interior x-faces
         # momentum on faces touching a liquid cell (F >= 1/2); elsewhere the velocity is kept
@@ -94,6 +113,9 @@ def predictor(C: ND, X: ND, Z: ND, par: ND, dt: float, no_slip: ti.i32, left: ti
             vb = 0.5 * (Z[F_L, i - 1, k] * Z[F_U, i - 1, k] + Z[F_L, i, k] * Z[F_U, i, k])
             vt = 0.5 * (Z[F_L, i - 1, k + 1] * Z[F_U, i - 1, k + 1] + Z[F_L, i, k + 1] * Z[F_U, i, k + 1])
             adv += (_blend(a, vt, uc, uu) - _blend(a, vb, ud, uc)) / dz
+            nu = nu0
+            if ti.static(smagorinsky):
+                nu += 0.5 * (C[C_NUT, i - 1, k] + C[C_NUT, i, k])
             visc = nu * ((ur - 2.0 * uc + ul) / (dx * dx) + (uu - 2.0 * uc + ud) / (dz * dz))
             wbar = 0.25 * (Z[F_U, i - 1, k] + Z[F_U, i, k] + Z[F_U, i - 1, k + 1] + Z[F_U, i, k + 1])
             speed = ti.sqrt(u * u + wbar * wbar)
@@ -120,6 +142,9 @@ def predictor(C: ND, X: ND, Z: ND, par: ND, dt: float, no_slip: ti.i32, left: ti
             ul_ = 0.5 * (X[F_L, i, k - 1] * X[F_U, i, k - 1] + X[F_L, i, k] * X[F_U, i, k])
             ur_ = 0.5 * (X[F_L, i + 1, k - 1] * X[F_U, i + 1, k - 1] + X[F_L, i + 1, k] * X[F_U, i + 1, k])
             adv += (_blend(a, ur_, wc, wr) - _blend(a, ul_, wl, wc)) / dx
+            nu = nu0
+            if ti.static(smagorinsky):
+                nu += 0.5 * (C[C_NUT, i, k - 1] + C[C_NUT, i, k])
             visc = nu * ((wr - 2.0 * wc + wl) / (dx * dx) + (wu - 2.0 * wc + wd) / (dz * dz))
             ubar = 0.25 * (X[F_U, i, k - 1] + X[F_U, i + 1, k - 1] + X[F_U, i, k] + X[F_U, i + 1, k])
             speed = ti.sqrt(w * w + ubar * ubar)

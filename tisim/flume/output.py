@@ -109,6 +109,13 @@ def flume_frame(fields, grid, porosity, view, *, time=None, quantity="F", vector
     return fr
 
 
+def static_frames(out_dir, model, output, title=""):
+    """porosity.png: gamma_v of every cell with the obstacle and porous polygons (the mapping)."""
+    fr = flume_frame(model.fields(), model.grid, model.porosity, frame_view(model, output), quantity="porosity",
+                     vectors=False, width_px=output.frame_width_px, title=f"{title}: porosity", options=model.options)
+    return fr.save(out_dir / "porosity.png")
+
+
 def render_frame(path, model, output, view, initial=None, title=""):
     fr = flume_frame(model.fields(), model.grid, model.porosity, view, time=model.time, quantity=output.frame_field,
                      vectors=output.frame_vectors, width_px=output.frame_width_px, title=title, options=model.options)
