@@ -308,6 +308,7 @@ class OutputOptions:
     frame_vectors: bool = opt(True, doc="velocity vectors on flume frames")
     frame_view: tuple[float, ...] = opt((), unit="m", doc="x_min, x_max, z_min, z_max of frames (empty: the stones' extent)")
     frame_width_px: int = opt(960, ge=64, le=8192, doc="frame width in pixels")
+    frame_exaggeration: float = opt(1.0, gt=0.0, le=100.0, doc="vertical exaggeration of frames (long flumes)")
     animation: str = opt("gif", choices=("gif", "mp4", "none"), doc="animation made from the frames at the end")
     checkpoint_every: float = opt(0.0, unit="s", ge=0.0, doc="checkpoint every this simulated time (0: at the end only)")
     checkpoint_wall_every: float = opt(600.0, unit="s", ge=0.0, doc="checkpoint every this wall time (0: never by wall time)")

@@ -375,6 +375,12 @@ class Simulation:
                                   frames=len(self.frames))
             self.writer.close(status, message)
             self.writer = None
+        ad = self._adapter()
+        if self.out_dir is not None and self.result_path.exists() and hasattr(ad, "final_outputs"):
+            try:
+                ad.final_outputs(self.out_dir, self.result_path, self.options.run.name)
+            except Exception as exc:  # noqa: BLE001 - a plot must not lose the run
+                self.log(f"plots not written: {exc}")
         kind = self.options.output.animation
         if self.out_dir is not None and kind != "none" and len(self.frames) > 1:
             from .render.animation import write_animation

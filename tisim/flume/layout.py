@@ -19,9 +19,11 @@ NF = 13
 
 # parameters
 (P_RHO, P_NU, P_G, P_ALPHA, P_DX, P_DZ, P_X0, P_Z0, P_INFLOW_U, P_INFLOW_TOP,
- P_THETA_MIN, P_NUT_CS, P_TIME) = range(13)
-NPAR = 13
+ P_THETA_MIN, P_NUT_CS, P_TIME, P_SOMMERFELD_C) = range(14)
+NPAR = 14
 
 # boundary kinds (compile-time)
-B_WALL, B_OPEN, B_INFLOW = 0, 1, 2
-BOUNDARY_CODES = {"wall": B_WALL, "open": B_OPEN, "inflow": B_INFLOW}
+B_WALL, B_OPEN, B_INFLOW, B_WAVE, B_SOMMERFELD = 0, 1, 2, 3, 4
+BOUNDARY_CODES = {"wall": B_WALL, "open": B_OPEN, "inflow": B_INFLOW, "wave": B_WAVE, "sommerfeld": B_SOMMERFELD}
+# rows of the boundary-value array bc [4, nz + 1]
+BC_U_LEFT, BC_W_LEFT = 0, 1

@@ -17,7 +17,7 @@ from .. import runtime
 from ..grid import Grid
 from . import momentum, pressure, vof
 from .geometry import build_porosity, initial_water
-from .layout import (BOUNDARY_CODES, B_OPEN, B_WALL, C_CM, C_DAMP, C_F, C_GV, C_LIQ, C_LV, C_P, C_Q, C_SOLID, F_G, F_GVF,
+from .layout import (BOUNDARY_CODES, B_OPEN, B_WALL, P_SOMMERFELD_C, C_CM, C_DAMP, C_F, C_GV, C_LIQ, C_LV, C_P, C_Q, C_SOLID, F_G, F_GVF,
                      F_L, F_LVF, F_R1, F_R2, F_U, NC, NF, NPAR, P_ALPHA, P_DX, P_DZ, P_G, P_INFLOW_TOP,
                      P_INFLOW_U, P_NU, P_NUT_CS, P_RHO, P_THETA_MIN, P_X0, P_Z0)
 
@@ -28,6 +28,74 @@ THETA_MIN = 0.1        # smallest ghost-fluid distance (fraction of a cell)
 
 class FlumeError(RuntimeError):
     """A flume run that went wrong: NaN, volume drift, solver failure, unstable step."""
+
+
+@ti.kernel
+def _first_column_level(C: ti.types.ndarray(), par: ti.types.ndarray()) -> float:
+    return pressure.column_level(C, par, 0)
+
+
+class WaveMaker:
+    """The wave-making boundary of CADMAS-SURF (cadmas.md section 6) on the left faces.
+
+    u, w of the wave theory at the boundary, stretched to the computed water level eta_s of
+    the first column so that the flux is the theory's for its own level eta_0:
+    VWS = (eta_0 + h)/(eta_s + h), z* = VWS (z + h) - h, u = AW VWS U(z*), w = AW VWS W(z*),
+    with the ramp AW = 1/2 + 1/2 sin(pi (t/(A T) - 1/2)) for t < A T (eta_0 not ramped, as in
+    CADMAS).  The phase starts at a zero down-crossing, so the trough comes first.  Faces above
+    eta_s get nothing; F enters with the first column's value (zero gradient).
+    """
+
+    def __init__(self, options, grid):
+        from .waves import make_wave
+
+        w = options.waves
+        self.h = options.wave_depth()
+        self.wave = make_wave(w.theory, w.height, w.period, self.h, options.gravity, w.definition, w.stream_order)
+        self.ramp = w.ramp_periods * w.period
+        self.x_b = grid.x0
+        self.zc = grid.zc()
+        self.zf = grid.zf()
+        self.t0 = self._down_crossing()
+        self._buf = np.zeros((4, grid.nz + 1))
+
+    def _down_crossing(self) -> float:
+        """Time offset at which eta(x_b) = 0 and falls (bisection between crest and trough)."""
+        T = self.wave.period
+        lo, hi = 0.0, 0.5 * T  # eta(x_b = crest phase) > 0 at lo, < 0 at hi when x_b is taken as the crest
+        f = lambda t: float(self.wave.eta(0.0, t))  # noqa: E731
+        for _ in range(100):
+            mid = 0.5 * (lo + hi)
+            if f(mid) > 0.0:
+                lo = mid
+            else:
+                hi = mid
+        return 0.5 * (lo + hi)
+
+    def ramp_factor(self, t: float) -> float:
+        if self.ramp <= 0 or t >= self.ramp:
+            return 1.0
+        return 0.5 + 0.5 * math.sin(math.pi * (t / self.ramp - 0.5))
+
+    def eta0(self, t: float) -> float:
+        return float(self.wave.eta(0.0, t + self.t0))
+
+    def fill(self, model, t: float):
+        """Boundary velocities for the step ending at t."""
+        eta_s = float(_first_column_level(model.C, model.par))
+        tw = t + self.t0
+        h = self.h
+        vws = (self.eta0(t) + h) / max(eta_s + h, 1e-9)
+        aw = self.ramp_factor(t)
+        b = self._buf
+        b[:] = 0.0
+        zs = vws * (self.zc + h) - h
+        u, _ = self.wave.velocity(np.zeros_like(zs), zs, tw)
+        b[0, :-1] = np.where(self.zc < eta_s, aw * vws * u, 0.0)
+        zs_f = vws * (self.zf + h) - h
+        _, w = self.wave.velocity(np.zeros_like(zs_f), zs_f, tw)
+        b[1] = np.where(self.zf < eta_s, aw * vws * w, 0.0)
+        model.bc.from_numpy(b.astype(runtime.np_real()))
 
 
 class FlumeModel:
@@ -112,6 +180,26 @@ class FlumeModel:
         self.total_iterations = 0
         self.volume0 = float(np.sum(F0 * por.gv) * g.dx * g.dz)
         self._dtinfo = np.zeros(4)
+        self.bc = nd("f", 4, nz + 1)
+        self._n_arrays += 1
+        self.wave_maker = WaveMaker(o, g) if o.waves is not None else None
+        damp = np.zeros((nx, nz))
+        if o.damping is not None:
+            d = o.damping
+            h = d.depth if d.depth > 0 else o.wave_depth()
+            s_ = np.clip((g.xc() - d.x_start) / d.width, 0.0, None)
+            prof = np.where(s_ <= 1.0, s_ ** d.degree, 1.0)
+            damp[:] = (d.theta * (d.degree + 1) * np.sqrt(o.gravity / h) * prof * (g.xc() >= d.x_start))[:, None]
+        C = self.C.to_numpy()
+        C[C_DAMP] = damp
+        self.C.from_numpy(C)
+        if o.right == "sommerfeld":
+            from .waves import linear_wavenumber
+
+            k = linear_wavenumber(o.waves.period, o.wave_depth(), o.gravity)
+            p = self.par.to_numpy()
+            p[P_SOMMERFELD_C] = 2 * math.pi / k / o.waves.period
+            self.par.from_numpy(p)
         from .probes import Probes
 
         self.probes = Probes(o)
@@ -139,7 +227,9 @@ class FlumeModel:
         dt = float(self.dt if dt is None else dt)
         s = self.serial
         L, R, T = self.left, self.right, self.top
-        momentum.predictor(self.C, self.X, self.Z, self.par, dt, self.no_slip, L, R, T, self.smagorinsky, s)
+        if self.wave_maker is not None:
+            self.wave_maker.fill(self, self.time + dt)
+        momentum.predictor(self.C, self.X, self.Z, self.par, self.bc, dt, self.no_slip, L, R, T, self.smagorinsky, s)
         pressure.assemble(self.C, self.X, self.Z, self.par, self.mg, self.lv, dt, L, R, T, s)
         if not self.jacobi:
             pressure.build_levels(self.mg, self.lv, self.grid.nz, self.nlev)

@@ -22,9 +22,9 @@ import taichi as ti
 
 from .pressure import column_level
 
-from .layout import (B_INFLOW, B_OPEN, B_WALL, C_DAMP, C_F, C_LIQ, C_NUT, C_Q, C_SOLID, F_B, F_G, F_GVF, F_KNOWN, F_L,
+from .layout import (BC_U_LEFT, BC_W_LEFT, B_INFLOW, B_OPEN, B_SOMMERFELD, B_WALL, B_WAVE, C_DAMP, C_F, C_LIQ, C_NUT, C_Q, C_SOLID, F_B, F_G, F_GVF, F_KNOWN, F_L,
                      F_LVF, F_R1, F_R2, F_THETA, F_U, F_UT, P_ALPHA, P_DX, P_DZ, P_G, P_INFLOW_TOP, P_INFLOW_U,
-                     P_NU, P_NUT_CS, P_Z0)
+                     P_NU, P_NUT_CS, P_SOMMERFELD_C, P_Z0)
 
 ND = ti.types.ndarray()
 
@@ -65,7 +65,7 @@ def _w_at(Z: ti.template(), i, k, nx, sgn_left, sgn_right):
 
 
 @ti.kernel
-def predictor(C: ND, X: ND, Z: ND, par: ND, dt: float, no_slip: ti.i32, left: ti.template(),
+def predictor(C: ND, X: ND, Z: ND, par: ND, bc: ND, dt: float, no_slip: ti.i32, left: ti.template(),
               right: ti.template(), top: ti.template(), smagorinsky: ti.template(), serial: ti.template()):
     """u~, w~ and the pressure coefficient beta on every face that holds or touches water."""
     nx = C.shape[1]
@@ -138,6 +138,9 @@ def predictor(C: ND, X: ND, Z: ND, par: ND, dt: float, no_slip: ti.i32, left: ti
             fu = _blend(a, 0.5 * (Z[F_L, i, k] * wc + Z[F_L, i, k + 1] * wu), wc, wu)
             adv = (fu - fd) / dz
             wl = _w_at(Z, i - 1, k, nx, sl, sr)
+            if ti.static(left == B_WAVE):
+                if i == 0:
+                    wl = bc[BC_W_LEFT, k]  # the wave's w beside the wave-making boundary
             wr = _w_at(Z, i + 1, k, nx, sl, sr)
             ul_ = 0.5 * (X[F_L, i, k - 1] * X[F_U, i, k - 1] + X[F_L, i, k] * X[F_U, i, k])
             ur_ = 0.5 * (X[F_L, i + 1, k - 1] * X[F_U, i + 1, k - 1] + X[F_L, i + 1, k] * X[F_U, i + 1, k])
@@ -172,6 +175,15 @@ def predictor(C: ND, X: ND, Z: ND, par: ND, dt: float, no_slip: ti.i32, left: ti
                 X[F_UT, ib, k] = 0.0
             elif ti.static((left if side == 0 else right) == B_INFLOW):
                 X[F_UT, ib, k] = par[P_INFLOW_U] if zc < par[P_INFLOW_TOP] and X[F_G, ib, k] > 0.0 else 0.0
+            elif ti.static((left if side == 0 else right) == B_WAVE):
+                X[F_UT, ib, k] = bc[BC_U_LEFT, k]
+            elif ti.static((left if side == 0 else right) == B_SOMMERFELD):
+                # df/dt + C df/dx = 0, upwind with the previous step (cadmas.md section 7)
+                alpha = ti.min(par[P_SOMMERFELD_C] * dt / dx, 1.0)
+                ub = 0.0
+                if C[C_F, ii, k] > 0.0:
+                    ub = (1.0 - alpha) * X[F_U, ib, k] + alpha * X[F_U, ii, k]
+                X[F_UT, ib, k] = ub
             else:
                 X[F_UT, ib, k] = X[F_UT, ii, k]
     ti.loop_config(serialize=serial)

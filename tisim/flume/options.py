@@ -75,6 +75,30 @@ class ProbeOptions:
 
 
 @dataclass(frozen=True, kw_only=True)
+class WaveMakerOptions:
+    """The wave-making boundary at the left (offshore) end, as CADMAS-SURF's (cadmas.md section 6)."""
+
+    theory: str = opt("stokes5", choices=("stokes5", "linear", "stream"), doc="wave theory")
+    height: float = opt(REQUIRED, unit="m", gt=0.0, doc="wave height H")
+    period: float = opt(REQUIRED, unit="s", gt=0.0, doc="wave period T")
+    depth: float = opt(0.0, unit="m", ge=0.0, doc="still-water depth at the wave maker (0: water.level - z_min)")
+    definition: int = opt(2, ge=1, le=2, doc="Stokes' celerity definition: 1 zero Eulerian current, 2 zero mass transport")
+    ramp_periods: float = opt(2.0, ge=0.0, doc="smooth start over this many periods (CADMAS AMPL)")
+    stream_order: int = opt(20, ge=2, le=60, doc="order of the stream-function wave")
+
+
+@dataclass(frozen=True, kw_only=True)
+class DampingOptions:
+    """Energy damping zone of Cruz et al. (1993): D = theta (N+1) sqrt(g/h) ((x - x0)/l)^N, implicit."""
+
+    x_start: float = opt(REQUIRED, unit="m", doc="x0, where the zone begins")
+    width: float = opt(REQUIRED, unit="m", gt=0.0, doc="l, the zone width (CADMAS: 2 wavelengths for theta = 0.6)")
+    theta: float = opt(0.6, ge=0.0, doc="theta (CADMAS default 0.6)")
+    degree: int = opt(2, ge=1, le=6, doc="N (CADMAS recommends 2)")
+    depth: float = opt(0.0, unit="m", ge=0.0, doc="h of sqrt(g/h) (0: the wave maker's depth)")
+
+
+@dataclass(frozen=True, kw_only=True)
 class FlumeOptions:
     """The porous-body VOF flume: 2D x-z, per metre width (CADMAS-SURF family)."""
 
@@ -89,8 +113,9 @@ class FlumeOptions:
     eddy_viscosity: str = opt("none", choices=("none", "smagorinsky"), doc="eddy viscosity model")
     smagorinsky_constant: float = opt(0.1, ge=0.0, doc="C_s of nu_t = (C_s sqrt(dx dz))^2 |S|")
     wall_slip: str = opt("slip", choices=("slip", "no_slip"), doc="tangential condition on walls")
-    left: str = opt("wall", choices=("wall", "open", "inflow"), doc="left boundary")
-    right: str = opt("wall", choices=("wall", "open", "inflow"), doc="right boundary")
+    left: str = opt("wall", choices=("wall", "open", "inflow", "wave"), doc="left boundary (wave: the [flume.waves] wave maker)")
+    right: str = opt("wall", choices=("wall", "open", "inflow", "sommerfeld"),
+                     doc="right boundary (sommerfeld: radiation at the linear celerity of the waves)")
     top: str = opt("open", choices=("open", "wall"), doc="top boundary (open: atmosphere)")
     inflow_velocity: float = opt(0.0, unit="m/s", doc="normal velocity (toward +x) on inflow boundaries")
     inflow_top: float = opt(1.0e9, unit="m", doc="inflow only below this z")
@@ -99,11 +124,27 @@ class FlumeOptions:
     porous: tuple[PorousOptions, ...] = opt((), doc="porous zones")
     time: FlumeTimeOptions = section(FlumeTimeOptions)
     solver: SolverOptions = section(SolverOptions)
+    waves: Optional[WaveMakerOptions] = opt(None, doc="wave maker on the left boundary")
+    damping: Optional[DampingOptions] = opt(None, doc="energy damping zone")
     probes: tuple[ProbeOptions, ...] = opt((), doc="probes")
     probe_every: float = opt(0.0, unit="s", ge=0.0, doc="probe sampling interval (0: every step)")
     max_volume_drift: float = opt(0.01, gt=0.0, doc="stop when the water volume has changed by more than this fraction")
 
+    def wave_depth(self) -> float:
+        """Still-water depth at the wave maker [m]."""
+        if self.waves is not None and self.waves.depth > 0:
+            return self.waves.depth
+        level = self.water.level if self.water.level is not None else max(z for r in self.water.regions for _, z in r)
+        return level - self.z[0]
+
     def check(self):
+        if (self.left == "wave") != (self.waves is not None):
+            yield ("left: a wave maker needs left = \"wave\" and a [flume.waves] section, together"
+                   if self.left == "wave" else "waves: [flume.waves] needs left = \"wave\"")
+        if self.right == "sommerfeld" and self.waves is None:
+            yield "right: the Sommerfeld boundary takes its celerity from [flume.waves]; add that section"
+        if self.damping is not None and self.waves is None and self.damping.depth <= 0:
+            yield "damping.depth: give the depth h of the damping zone (no [flume.waves] to take it from)"
         if self.x[0] >= self.x[1]:
             yield f"x: got {list(self.x)}; expected x_min < x_max (unit: m)"
         if self.z[0] >= self.z[1]:

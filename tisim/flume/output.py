@@ -56,10 +56,10 @@ def frame_view(model, output):
 
 
 def flume_frame(fields, grid, porosity, view, *, time=None, quantity="F", vectors=True, width_px=960, title="",
-                options=None, label=""):
+                options=None, label="", exaggeration=1.0):
     """A frame of the flume: the field ``quantity`` as an image, obstacles black, porous zones
     outlined, velocity vectors where there is water."""
-    fr = Frame(view, width_px=width_px, title=title)
+    fr = Frame(view, width_px=width_px, title=title, exaggeration=exaggeration)
     F = fields["F"]
     if quantity == "F":
         img, cmap, lab, clim = F, "Blues", "F (water fraction)", (0.0, 1.0)
@@ -78,7 +78,7 @@ def flume_frame(fields, grid, porosity, view, *, time=None, quantity="F", vector
     solid = np.ma.masked_where(~porosity.solid, np.ones_like(F))
     fr.ax.imshow(solid.T, origin="lower", extent=(grid.x0, grid.x1, grid.z0, grid.z1), cmap="gray_r",
                  vmin=0, vmax=1.5, interpolation="nearest", aspect="auto")
-    fr.ax.set_aspect("equal", adjustable="box")
+    fr.ax.set_aspect(exaggeration, adjustable="box")
     fr.ax.set_xlim(view[0], view[1])
     fr.ax.set_ylim(view[2], view[3])
     cb = fr.fig.colorbar(im, ax=fr.ax, fraction=0.04, pad=0.02)
@@ -100,7 +100,7 @@ def flume_frame(fields, grid, porosity, view, *, time=None, quantity="F", vector
         if wet.any():
             vmax = float(np.max(np.hypot(U[wet], W[wet]))) or 1.0
             key = float(f"{vmax:.1g}")
-            fr.vectors(X[wet], Z[wet], U[wet], W[wet], scale=vmax / (si * grid.dx * 1.5), key=key)
+            fr.vectors(X[wet], Z[wet], U[wet], W[wet] * exaggeration, scale=vmax / (si * grid.dx * 1.5), key=key)
     text = f"t = {time:.3f} s" if time is not None else ""
     if label:
         text = f"{text}   {label}" if text else label
@@ -109,14 +109,25 @@ def flume_frame(fields, grid, porosity, view, *, time=None, quantity="F", vector
     return fr
 
 
+def final_outputs(out_dir, result_path, title=""):
+    """gauges.png: eta(t) at every probe."""
+    from ..io.results import open_results
+    from ..render.plots import gauge_plot
+
+    with open_results(result_path) as res:
+        return gauge_plot(res, out_dir / "gauges.png", title=title)
+
+
 def static_frames(out_dir, model, output, title=""):
     """porosity.png: gamma_v of every cell with the obstacle and porous polygons (the mapping)."""
     fr = flume_frame(model.fields(), model.grid, model.porosity, frame_view(model, output), quantity="porosity",
-                     vectors=False, width_px=output.frame_width_px, title=f"{title}: porosity", options=model.options)
+                     vectors=False, width_px=output.frame_width_px, title=f"{title}: porosity", options=model.options,
+                     exaggeration=output.frame_exaggeration)
     return fr.save(out_dir / "porosity.png")
 
 
 def render_frame(path, model, output, view, initial=None, title=""):
     fr = flume_frame(model.fields(), model.grid, model.porosity, view, time=model.time, quantity=output.frame_field,
-                     vectors=output.frame_vectors, width_px=output.frame_width_px, title=title, options=model.options)
+                     vectors=output.frame_vectors, width_px=output.frame_width_px, title=title, options=model.options,
+                     exaggeration=output.frame_exaggeration)
     return fr.save(path)

@@ -26,10 +26,11 @@ class Frame:
     title : text above the axes
     """
 
-    def __init__(self, view, width_px: int = 960, title: str = "", colorbar: bool = True):
+    def __init__(self, view, width_px: int = 960, title: str = "", colorbar: bool = True, exaggeration: float = 1.0):
         x0, x1, z0, z1 = map(float, view)
         self.view = (x0, x1, z0, z1)
-        aspect = (z1 - z0) / (x1 - x0)
+        self.exaggeration = float(exaggeration)
+        aspect = self.exaggeration * (z1 - z0) / (x1 - x0)
         w_in = width_px / DPI
         ax_w = 0.78 if colorbar else 0.88
         h_in = max(2.0, w_in * ax_w * aspect / 0.80)
@@ -38,11 +39,12 @@ class Frame:
         self.ax = self.fig.add_axes([0.09, 0.12, ax_w - 0.05, 0.76])
         self.ax.set_xlim(x0, x1)
         self.ax.set_ylim(z0, z1)
-        self.ax.set_aspect("equal", adjustable="box")
+        self.ax.set_aspect(self.exaggeration, adjustable="box")
         self.ax.set_xlabel("x (m)")
         self.ax.set_ylabel("z (m)")
         if title:
-            self.ax.set_title(title, fontsize=10)
+            self.ax.set_title(title + (f" (vertical scale x{self.exaggeration:g})" if self.exaggeration != 1 else ""),
+                              fontsize=10)
         self._colorbar = colorbar
 
     def stones(self, pos, radius, color=None, *, label: str = "", cmap: str = "viridis", clim=None,

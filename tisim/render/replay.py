@@ -61,7 +61,8 @@ def _render_flume(res, out: Path, every: int, quantity: str | None) -> Path:
         fields = {name: snaps[name][k].astype(float) for name in ("F", "p", "u", "w")}
         fr = flume_frame(fields, grid, porosity, view, time=float(times[k]),
                          quantity=quantity or case.options.output.frame_field,
-                         vectors=case.options.output.frame_vectors, options=fo, title=case.options.run.name)
+                         vectors=case.options.output.frame_vectors, options=fo, title=case.options.run.name,
+                         exaggeration=case.options.output.frame_exaggeration)
         frames.append(fr.save(out / f"frame_{k:05d}.png"))
     anim = case.options.output.animation
     if anim != "none" and len(frames) > 1:

@@ -1,0 +1,74 @@
+"""Waves in the flume: the wave maker, absorption, gauges (issue 4).  The long runs are `slow`."""
+import math
+
+import numpy as np
+import pytest
+
+from tisim.case import load_case
+from tisim.diagnostics.waves import goda_suzuki, least_squares_three_gauges, zero_crossing
+from tisim.flume.model import FlumeModel
+from tisim.waves import LinearWave, Stokes5
+
+
+def run_gauges(overrides, t_end, every=2):
+    case = load_case("wave_calibration", overrides=overrides)
+    m = FlumeModel(case.options.flume)
+    ts, vals = [], []
+    while m.time < t_end:
+        m.step()
+        if m.step_count % every == 0:
+            ts.append(m.time)
+            vals.append(m.probes.sample(m)[:, 0].copy())
+    return m, np.array(ts), np.array(vals)
+
+
+def test_wave_maker_generates_the_theoretical_height_and_keeps_the_volume():
+    """Coarse flume (2 m x 0.5 m cells), Stokes 5th H = 3 m, T = 7 s: the height one cell from the
+    maker is the theory's within 3 %, and with definition 2 the water volume does not creep."""
+    over = {"flume": {"dx": 2.0, "dz": 0.5, "probes": [{"name": "maker", "x": 1.0}]}}
+    m, ts, vals = run_gauges(over, 42.0)
+    zc = zero_crossing(ts, vals[:, 0], 21.0, 42.0)
+    assert zc["H"] == pytest.approx(3.0, rel=0.03), f"generated height {zc['H']:.3f} m"
+    assert zc["T"] == pytest.approx(7.0, rel=0.005)
+    assert abs(m.diagnostics()["volume_error"]) < 1e-3
+
+
+@pytest.mark.slow
+def test_calibration_flume_against_the_issue_targets():
+    """The paper's flume (dx = 1 m, dz = 0.25 m), 25 periods; analysis over periods 7-25."""
+    m, ts, vals = run_gauges({}, 175.0)
+    names = [p.name for p in m.options.probes]
+    zc = {n: zero_crossing(ts, vals[:, j], 49.0, 175.0) for j, n in enumerate(names[:5])}
+    w = Stokes5(3.0, 7.0, 22.1)
+    sel = ts >= 49.0
+    kr = goda_suzuki(ts[sel], vals[sel, 2], vals[sel, 4], 239.59 - 221.16, w.k, 7.0)["Kr"]
+    means = [vals[(ts >= a) & (ts < a + 7), 2].mean() for a in np.arange(56.0, 168.0 + 1e-9, 7.0)]
+    print({n: round(z["H"], 3) for n, z in zc.items()}, "Kr", kr, "drift", means[-1] - means[0])
+    assert zc["3L"]["T"] == pytest.approx(7.0, rel=0.005), "period at 3L within 0.5 %"
+    assert abs(means[-1] - means[0]) < 0.01 * 3.0, "mean level drifts less than 1 % of H"
+    assert kr < 0.05, f"reflection from the damping zone {kr:.3f}"
+    assert zc["3L"]["H"] == pytest.approx(3.0, rel=0.02), f"height at 3L {zc['3L']['H']:.3f} m (target within 2 %)"
+
+
+@pytest.mark.slow
+def test_linear_dispersion_at_the_papers_resolution():
+    """H = 0.1 m linear wave: wavelength from the phase lag between gauges 1L and 2L within 1 %."""
+    over = {"flume": {"waves": {"theory": "linear", "height": 0.1, "period": 7.0}}}
+    m, ts, vals = run_gauges(over, 70.0)
+    sel = ts >= 42.0
+    w = 2 * math.pi / 7.0
+    ph = [np.angle(np.sum((vals[sel, j] - vals[sel, j].mean()) * np.exp(-1j * w * ts[sel]))) for j in (0, 1)]
+    dphi = (ph[0] - ph[1]) % (2 * math.pi)
+    L = 2 * math.pi * (147.44 - 73.72) / (dphi + 2 * math.pi * round((147.44 - 73.72) / 73.15 - dphi / (2 * math.pi)))
+    want = LinearWave(0.1, 7.0, 22.1).wavelength
+    assert L == pytest.approx(want, rel=0.01), f"measured L = {L:.2f} m, linear theory {want:.2f} m"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("height, period", [(5.0, 7.0), (3.0, 14.0)])
+def test_extreme_waves_run_stably(height, period):
+    over = {"flume": {"waves": {"height": height, "period": period}}}
+    m, ts, vals = run_gauges(over, 4 * period)
+    d = m.diagnostics()
+    assert abs(d["volume_error"]) < 1e-3
+    assert np.isfinite(vals).all() and np.abs(vals).max() < 2 * height
