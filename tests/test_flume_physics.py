@@ -119,7 +119,7 @@ def test_porous_dam_break_free_surface_lin1998(lin1998, t):
     assert abs(m.diagnostics()["volume_error"]) < 1e-3
 
 
-@pytest.mark.xfail(strict=True, reason="measured 18 mm at 0.35 s and 14 mm at 0.75 s: the early inflow into the "
+@pytest.mark.xfail(strict=True, reason="measured 18 mm at 0.35 s and 13 mm at 0.75 s: the early inflow into the "
                                        "rock is too slow with a steady-flow resistance law")
 def test_porous_dam_break_early_times_lin1998(lin1998):
     rms, _ = lin1998

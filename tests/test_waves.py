@@ -27,6 +27,26 @@ def test_stokes5_definition1_matches_raschii_at_the_papers_wave():
     assert crest - trough == pytest.approx(3.0, rel=1e-12), "H = eta(0) - eta(pi) identically (cadmas.md 8.1)"
 
 
+def test_stokes5_definition2_matches_raschii_shifted_by_its_mean_current():
+    """The surface and the field of a Stokes wave of given k, H, d do not depend on the current
+    criterion; only the frame does (Fenton 1985, section 2).  So definition 2 is raschii's wave of
+    the same length seen from a frame moving with -u1, u1 = L/T - L/T_raschii, with the phase
+    kx - 2 pi t / T: eta, u - u1 and w then agree to 1e-6 of their amplitudes."""
+    w = Stokes5(3.0, 7.0, 22.1, definition=2)
+    r = raschii.StokesWave(height=3.0, depth=22.1, length=w.wavelength, N=5, g=9.81)
+    u1 = w.wavelength / 7.0 - w.wavelength / r.period
+    assert w.mean_current == pytest.approx(u1, rel=1e-6), "Eulerian mean current of definition 2"
+    x = np.linspace(0.0, w.wavelength, 17)
+    z = np.linspace(-22.0, -0.2, 17)
+    t, t_r = 0.3, 0.3 * r.period / 7.0  # same phase
+    assert np.allclose(w.eta(x, t), r.surface_elevation(x, t_r) - 22.1, rtol=0, atol=1e-6 * 1.5)
+    v = r.velocity(x, z + 22.1, t_r, all_points_wet=True)
+    u, ww = w.velocity(x, z, t)
+    amp = np.abs(v).max()
+    assert np.abs(u - u1 - v[:, 0]).max() < 1e-6 * amp, "horizontal velocity in the frame of zero Eulerian current"
+    assert np.abs(ww - v[:, 1]).max() < 1e-6 * amp
+
+
 def test_stokes5_definition2_has_zero_mean_mass_transport():
     """Definition 2: the period-mean volume flux through a vertical section vanishes to the
     order of the theory (the fifth-order series is exact to O(eps^6); measured 3e-5 of the flux

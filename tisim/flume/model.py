@@ -19,7 +19,7 @@ from . import momentum, pressure, vof
 from .geometry import build_porosity, initial_water
 from .layout import (BOUNDARY_CODES, B_OPEN, B_WALL, P_SOMMERFELD_C, C_CM, C_DAMP, C_F, C_GV, C_LIQ, C_LV, C_P, C_Q, C_SOLID, F_G, F_GVF,
                      F_L, F_LVF, F_R1, F_R2, F_U, NC, NF, NPAR, P_ALPHA, P_DX, P_DZ, P_G, P_INFLOW_TOP,
-                     P_INFLOW_U, P_NU, P_NUT_CS, P_RHO, P_THETA_MIN, P_X0, P_Z0)
+                     P_INFLOW_U, P_NU, P_NUT_CS, P_RHO, P_THETA_MIN, P_VOF_TVD, P_X0, P_Z0)
 
 SERIAL_BELOW = 60000   # cells: below this one thread beats two (parallel dispatch ~100 us per loop here)
 PARALLEL_LEVEL = 40000  # multigrid levels with at least this many cells run in parallel
@@ -89,9 +89,10 @@ class WaveMaker:
         aw = self.ramp_factor(t)
         b = self._buf
         b[:] = 0.0
-        zs = vws * (self.zc + h) - h
+        # every face with water gets u, the partly filled one at the level eta_s (its water's top)
+        zs = vws * (np.minimum(self.zc, eta_s) + h) - h
         u, _ = self.wave.velocity(np.zeros_like(zs), zs, tw)
-        b[0, :-1] = np.where(self.zc < eta_s, aw * vws * u, 0.0)
+        b[0, :-1] = np.where(self.zf[:-1] < eta_s, aw * vws * u, 0.0)
         zs_f = vws * (self.zf + h) - h
         _, w = self.wave.velocity(np.zeros_like(zs_f), zs_f, tw)
         b[1] = np.where(self.zf < eta_s, aw * vws * w, 0.0)
@@ -166,8 +167,9 @@ class FlumeModel:
         self.Z.from_numpy(Z)
         par = np.zeros(NPAR)
         par[[P_RHO, P_NU, P_G, P_ALPHA, P_DX, P_DZ, P_X0, P_Z0, P_INFLOW_U, P_INFLOW_TOP, P_THETA_MIN,
-             P_NUT_CS]] = [o.density, o.viscosity, o.gravity, o.advection_blend, g.dx, g.dz, g.x0, g.z0,
-                           o.inflow_velocity, o.inflow_top, THETA_MIN, o.smagorinsky_constant]
+             P_NUT_CS, P_VOF_TVD]] = [o.density, o.viscosity, o.gravity, o.advection_blend, g.dx, g.dz, g.x0, g.z0,
+                                      o.inflow_velocity, o.inflow_top, THETA_MIN, o.smagorinsky_constant,
+                                      1.0 if o.vof_parallel_flux == "van_leer" else 0.0]
         self.par.from_numpy(par.astype(f))
         self.stats.from_numpy(np.zeros(4, f))
         self.time = 0.0

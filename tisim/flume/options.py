@@ -1,6 +1,8 @@
 """Options of the porous-body VOF flume (the ``[flume]`` section of a case file)."""
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass
 from typing import Optional
 
@@ -110,6 +112,8 @@ class FlumeOptions:
     viscosity: float = opt(1.0e-6, unit="m^2/s", ge=0.0, doc="kinematic molecular viscosity")
     gravity: float = opt(9.81, unit="m/s^2", ge=0.0, doc="gravitational acceleration")
     advection_blend: float = opt(0.2, ge=0.0, le=1.0, doc="alpha of the donor scheme: 1 upwind, 0 central (CADMAS VP-DONOR 0.2)")
+    vof_parallel_flux: str = opt("van_leer", choices=("upwind", "van_leer"),
+                                 doc="VOF flux along an interface (F of the donor in CADMAS: upwind; van_leer: limited second order)")
     eddy_viscosity: str = opt("none", choices=("none", "smagorinsky"), doc="eddy viscosity model")
     smagorinsky_constant: float = opt(0.1, ge=0.0, doc="C_s of nu_t = (C_s sqrt(dx dz))^2 |S|")
     wall_slip: str = opt("slip", choices=("slip", "no_slip"), doc="tangential condition on walls")
@@ -145,6 +149,17 @@ class FlumeOptions:
             yield "right: the Sommerfeld boundary takes its celerity from [flume.waves]; add that section"
         if self.damping is not None and self.waves is None and self.damping.depth <= 0:
             yield "damping.depth: give the depth h of the damping zone (no [flume.waves] to take it from)"
+        if self.waves is not None and self.waves.height < 2.0 * self.dz:
+            # measured (docs/waves.md): H = 0.4 dz travels 10 % too fast; H = 2 dz is within 0.3 %
+            yield (f"waves.height: got {self.waves.height:g} m, less than two cells (dz = {self.dz:g} m); a wave "
+                   f"this small is not resolved (measured: H = 0.4 dz travels 10 % too fast); use dz <= H/2")
+        if self.waves is not None and self.waves.period > 0 and self.wave_depth() > 0:
+            from .waves import linear_wavenumber
+
+            L = 2.0 * math.pi / linear_wavenumber(self.waves.period, self.wave_depth(), self.gravity)
+            if L < 20.0 * self.dx:
+                yield (f"dx: got {self.dx:g} m, more than 1/20 of the wavelength {L:.3g} m; the wave is not "
+                       f"resolved (the paper uses L/80); use dx <= {L / 20:.3g} m")
         if self.x[0] >= self.x[1]:
             yield f"x: got {list(self.x)}; expected x_min < x_max (unit: m)"
         if self.z[0] >= self.z[1]:

@@ -9,6 +9,13 @@ Hirt & Nichols (1981) as CADMAS-SURF writes them (cadmas.md section 4).  Through
     CF   = max((F_DM - F_AD)|C| - (F_DM - F_D) gamma_v,D h_D, 0)
     dF   = min(F_AD |C| + CF, F_D gamma_v,D h_D)          (volume per unit face area)
 
+Along an interface (the "parallel" case, e.g. the horizontal flux in a surface cell of a
+wave) the donor value F_D is first-order upwind transport of the surface shape: a numerical
+diffusion |u| dx/2 of eta that costs about 1 % of the wave height per wavelength at
+dx = L/74.  With ``vof_parallel_flux = "van_leer"`` the face value there is the limited
+second-order one, F_D + (1 - c)/2 phi(F_D - F_DM, F_A - F_D) with van Leer's limiter and
+c = |C|/(gamma_v,D h_D) (Sweby 1984); where DM is a wall, a solid or outside, F_D is kept.
+
 F^{n+1} = F + sum(+-dF A_f)/(gamma_v dx dz).  The interface orientation of a cell is the axis
 of the larger component of grad F (central differences).  Afterwards F < 1e-6 is cut to 0
 and F > 1 - 1e-6 to 1 (cadmas.md, vf_fcut01); F < 0 and F > 1 from fluxes through two
@@ -17,7 +24,7 @@ faces at once are clipped the same way; every clipped volume is added up and rep
 import taichi as ti
 
 from .layout import (B_INFLOW, B_OPEN, C_F, C_FNEW, C_GV, C_ORIENT, C_P, C_SOLID, F_FLUX, F_G, F_U, P_DX,
-                     P_DZ, P_NU)
+                     P_DZ, P_NU, P_VOF_TVD)
 
 ND = ti.types.ndarray()
 EPS = 1e-6
@@ -26,13 +33,25 @@ S_CUT_LOSS, S_CUT_GAIN, S_BOUNDARY_IN, S_VOLUME = range(4)
 
 
 @ti.func
-def _donor_acceptor(c_abs, fd, fa, fdm, gvh, parallel):
-    fad = fd if parallel else fa
-    fdm2 = ti.max(fdm, fd)
-    if fdm2 < EPS and fa < EPS:
-        fdm2 = ti.max(fdm2, 0.1)
-    cf = ti.max((fdm2 - fad) * c_abs - (fdm2 - fd) * gvh, 0.0)
-    return ti.min(fad * c_abs + cf, fd * gvh)
+def _donor_acceptor(c_abs, fd, fa, fdm, gvh, parallel, tvd):
+    """Volume through a face (per unit face area); see the module docstring."""
+    result = 0.0
+    if parallel and tvd:  # limited second-order face value along the interface (van Leer)
+        up = fd - fdm
+        down = fa - fd
+        phi = 0.0
+        if up * down > 0.0:
+            phi = 2.0 * up * down / (up + down)
+        face = fd + 0.5 * (1.0 - ti.min(c_abs / ti.max(gvh, 1e-30), 1.0)) * phi
+        result = ti.min(face * c_abs, fd * gvh)
+    else:
+        fad = fd if parallel else fa
+        fdm2 = ti.max(fdm, fd)
+        if fdm2 < EPS and fa < EPS:
+            fdm2 = ti.max(fdm2, 0.1)
+        cf = ti.max((fdm2 - fad) * c_abs - (fdm2 - fd) * gvh, 0.0)
+        result = ti.min(fad * c_abs + cf, fd * gvh)
+    return result
 
 
 @ti.kernel
@@ -42,6 +61,7 @@ def advect(C: ND, X: ND, Z: ND, par: ND, stats: ND, dt: float, left: ti.template
     nz = C.shape[2]
     dx = par[P_DX]
     dz = par[P_DZ]
+    tvd = par[P_VOF_TVD] > 0.5
     # interface orientation: 1 = normal along z (horizontal interface), 0 = along x
     ti.loop_config(serialize=serial)
     for i, k in ti.ndrange(nx, nz):
@@ -75,9 +95,12 @@ def advect(C: ND, X: ND, Z: ND, par: ND, stats: ND, dt: float, left: ti.template
                 fd = C[C_F, d, k]
                 fa = C[C_F, a, k]
                 fdm = 1.0
+                dm_ok = False
                 if 0 <= dm < nx:
-                    fdm = 1.0 if C[C_SOLID, dm, k] > 0.5 else C[C_F, dm, k]
-                flux = _donor_acceptor(c_abs, fd, fa, fdm, C[C_GV, d, k] * dx, C[C_ORIENT, d, k] > 0.5)
+                    dm_ok = C[C_SOLID, dm, k] < 0.5
+                    fdm = C[C_F, dm, k] if dm_ok else 1.0
+                flux = _donor_acceptor(c_abs, fd, fa, fdm, C[C_GV, d, k] * dx, C[C_ORIENT, d, k] > 0.5,
+                                      tvd and dm_ok)
             else:
                 inner = 0 if i == 0 else nx - 1
                 outward = (i == 0 and u < 0.0) or (i == nx and u > 0.0)
@@ -99,9 +122,12 @@ def advect(C: ND, X: ND, Z: ND, par: ND, stats: ND, dt: float, left: ti.template
                 fd = C[C_F, i, d]
                 fa = C[C_F, i, a]
                 fdm = 1.0
+                dm_ok = False
                 if 0 <= dm < nz:
-                    fdm = 1.0 if C[C_SOLID, i, dm] > 0.5 else C[C_F, i, dm]
-                flux = _donor_acceptor(c_abs, fd, fa, fdm, C[C_GV, i, d] * dz, C[C_ORIENT, i, d] < 0.5)
+                    dm_ok = C[C_SOLID, i, dm] < 0.5
+                    fdm = C[C_F, i, dm] if dm_ok else 1.0
+                flux = _donor_acceptor(c_abs, fd, fa, fdm, C[C_GV, i, d] * dz, C[C_ORIENT, i, d] < 0.5,
+                                      tvd and dm_ok)
             elif k == nz:
                 if w > 0.0:  # out through the top
                     flux = ti.min(C[C_F, i, nz - 1] * c_abs, C[C_F, i, nz - 1] * C[C_GV, i, nz - 1] * dz)
