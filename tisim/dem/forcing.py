@@ -64,6 +64,46 @@ F_U, F_W, F_AMP, F_OMEGA, F_K, F_DEPTH = 17, 18, 19, 20, 21, 22
 B_SWL = 15  # still water level slot (model.py)
 
 
+RECORD_HEADER = 9  # nx, nz, nt, x0, z0, dx, dz, T, t0 (sample_record)
+
+
+@ti.func
+def sample_record(d: ti.template(), x, t):
+    """(u, Du/Dt, water level) at x, t from a periodic gridded flow in the flat array ``d``:
+    header [nx, nz, nt, x0, z0, dx, dz, T, t0], then u, w, a_x, a_z [nt, nx, nz] and eta [nt, nx]
+    (the layout of :meth:`tisim.coupling.record.FlowRecord.data`); linear in time, bilinear in
+    space between the points x0 + i dx, z0 + k dz, clamped at the edges."""
+    nx = ti.cast(d[0], ti.i32)
+    nz = ti.cast(d[1], ti.i32)
+    nt = ti.cast(d[2], ti.i32)
+    s = (t - d[8]) / d[7]
+    s = (s - ti.floor(s)) * nt
+    j0 = ti.min(ti.cast(ti.floor(s), ti.i32), nt - 1)
+    j1 = (j0 + 1) % nt
+    a = s - j0
+    fi = ti.math.clamp((x[0] - d[3]) / d[5], 0.0, nx - 1.0)
+    fk = ti.math.clamp((x[1] - d[4]) / d[6], 0.0, nz - 1.0)
+    i0 = ti.min(ti.cast(ti.floor(fi), ti.i32), nx - 2)
+    k0 = ti.min(ti.cast(ti.floor(fk), ti.i32), nz - 2)
+    bx = fi - i0
+    bz = fk - k0
+    n3 = nt * nx * nz
+    vals = ti.Vector([0.0, 0.0, 0.0, 0.0])
+    for q in ti.static(range(4)):
+        acc = 0.0
+        for jj in ti.static(range(2)):
+            j = j0 if jj == 0 else j1
+            wt = (1.0 - a) if jj == 0 else a
+            base = RECORD_HEADER + q * n3 + j * nx * nz
+            acc += wt * ((1 - bx) * (1 - bz) * d[base + i0 * nz + k0] + bx * (1 - bz) * d[base + (i0 + 1) * nz + k0]
+                         + (1 - bx) * bz * d[base + i0 * nz + k0 + 1] + bx * bz * d[base + (i0 + 1) * nz + k0 + 1])
+        vals[q] = acc
+    be = RECORD_HEADER + 4 * n3
+    eta = (1 - a) * ((1 - bx) * d[be + j0 * nx + i0] + bx * d[be + j0 * nx + i0 + 1]) \
+        + a * ((1 - bx) * d[be + j1 * nx + i0] + bx * d[be + j1 * nx + i0 + 1])
+    return ti.Vector([vals[0], vals[1]]), ti.Vector([vals[2], vals[3]]), eta
+
+
 @ti.func
 def sample_flow(kind: ti.template(), par: ti.template(), fdata: ti.template(), x, t):
     """(u, Du/Dt, water level) at x, time t, for the flow ``kind`` (a compile-time constant).
@@ -89,6 +129,8 @@ def sample_flow(kind: ti.template(), par: ti.template(), fdata: ti.template(), x
         wx, wz = a * w * k * sh * ti.cos(th), a * w * k * ch * ti.sin(th)
         acc = ti.Vector([a * w * w * ch * ti.sin(th) + u[0] * ux + u[1] * uz,
                          -a * w * w * sh * ti.cos(th) + u[0] * wx + u[1] * wz])
+    if ti.static(kind == FLOW_RECORD):
+        u, acc, eta = sample_record(fdata, x, t)
     return u, acc, eta
 
 
