@@ -112,8 +112,7 @@ class FlowRecord:
             u[j] = 0.5 * (f["u"][ii] + f["u"][ii + 1])[:, kk]
             w[j] = 0.5 * (f["w"][:, kk] + f["w"][:, kk + 1])[ii]
             F[j] = f["F"][np.ix_(ii, kk)]
-            solid = f["gv"] <= 1.0e-4 + 1e-12
-            col = np.where(solid, 1.0, f["F"])
+            col = np.where(f["solid"], 1.0, f["F"])  # as the flume's column level
             eta[j] = g.z0 + col[ii].sum(axis=1) * g.dz
             if on_sample is not None:
                 on_sample(flume)

@@ -318,12 +318,13 @@ class FlumeModel:
 
     # ------------------------------------------------------------------ reading
     def fields(self) -> dict:
-        """F, p [nx, nz]; u [nx+1, nz]; w [nx, nz+1]; liquid mask; porosity gamma_v (numpy, SI)."""
+        """F, p [nx, nz]; u [nx+1, nz]; w [nx, nz+1]; liquid and solid masks; porosity gamma_v (numpy, SI)."""
         C = self.C.to_numpy()
         X = self.X.to_numpy()
         Z = self.Z.to_numpy()
         return dict(F=C[C_F].astype(float), p=C[C_P].astype(float), u=X[F_U].astype(float),
-                    w=Z[F_U].astype(float), liquid=C[C_LIQ] > 0.5, gv=C[C_GV].astype(float))
+                    w=Z[F_U].astype(float), liquid=C[C_LIQ] > 0.5, solid=C[C_SOLID] > 0.5,
+                    gv=C[C_GV].astype(float))
 
     def volume(self) -> float:
         """Water volume sum F gamma_v dx dz [m^3 per m]."""

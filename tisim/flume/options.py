@@ -174,8 +174,8 @@ class FlumeOptions:
         elif round(nx) * round(nz) > 20_000_000:
             yield f"dx, dz: {round(nx)} x {round(nz)} cells is more than 2e7"
         tops = [z for r in self.water.regions for _, z in r] + ([self.water.level] if self.water.level is not None else [])
-        if self.top == "wall" and self.water.level is not None and self.water.level > self.z[1]:
-            pass  # a closed flume filled to the lid: water above it is simply not there
-        elif tops and max(tops) > self.z[1] + 1e-9:
+        # a closed flume filled to the lid is allowed: water above the lid is simply not there
+        filled_to_lid = self.top == "wall" and self.water.level is not None and self.water.level > self.z[1]
+        if not filled_to_lid and tops and max(tops) > self.z[1] + 1e-9:
             yield (f"water: the water reaches z = {max(tops):g} m, above the top of the flume (z_max = {self.z[1]:g} m); "
                    f"raise flume.z or lower the water")
