@@ -24,7 +24,7 @@ import numpy as np
 
 HERE = Path(__file__).resolve().parent
 T = 7.0
-GAUGES = ("1L", "2L", "3L", "3L+L/8", "3L+L/4")
+GAUGES = ("1L", "2L", "3L", "3L+0.125L", "3L+0.25L")
 # the wave front reaches 3L (221 m) at about 50 s (c_g = 6.2 m/s after the 14 s ramp); the
 # leading waves of the train are higher, so the window at all gauges is periods 10-14
 WINDOW = (70.0, 98.0)

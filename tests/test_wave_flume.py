@@ -42,6 +42,13 @@ def test_waves_the_grid_cannot_resolve_are_refused_before_the_run():
         load_case("wave_calibration", overrides={"flume": {"dx": 5.0}})
 
 
+def test_probe_names_that_would_nest_groups_in_the_results_are_refused():
+    from tisim.options import CaseError
+
+    with pytest.raises(CaseError, match=r"flume.probes\[0\].name: got 'a/b'; a probe name must be non-empty"):
+        load_case("wave_calibration", overrides={"flume": {"probes": [{"name": "a/b", "x": 1.0}]}})
+
+
 @pytest.fixture(scope="module")
 def calibration():
     """The paper's flume (dx = 1 m, dz = 0.25 m), 25 periods; analysis over periods 7-25."""

@@ -75,6 +75,11 @@ class ProbeOptions:
     x: float = opt(REQUIRED, unit="m", doc="x of the probe")
     z: float = opt(0.0, unit="m", doc="z of the point probe (u, w, p)")
 
+    def check(self):
+        if "/" in self.name or not self.name.strip():
+            yield (f"name: got {self.name!r}; a probe name must be non-empty and may not contain '/' "
+                   f"(it names a group in the results file)")
+
 
 @dataclass(frozen=True, kw_only=True)
 class WaveMakerOptions:
