@@ -79,7 +79,7 @@ def test_flume_results_probes_frames(tmp_path):
         F = res["flume/snapshots/F"]
         assert F.shape[1:] == (60, 30)
         pr = res.series("flume/probes/gauge")
-        assert np.allclose(np.diff(pr["time"]), 0.005), "probes on their own schedule, hit exactly"
+        assert np.allclose(np.diff(pr["time"]), 0.005), "probes on their own schedule (interpolated to their times between steps)"
         assert pr["eta"][0] == pytest.approx(0.0) and pr["eta"][-1] > 0.0, "the surge reaches the gauge"
         assert res["flume/snapshots/p"].attrs["units"] == "Pa"
         d = res.series("flume/diagnostics")
@@ -134,3 +134,23 @@ def test_smagorinsky_eddy_viscosity_of_a_uniform_shear():
     momentum.predictor(m.C, m.X, m.Z, m.par, m.bc, 1e-4, m.no_slip, m.left, m.right, m.top, True, m.serial)
     nut = m.C.to_numpy()[C_NUT][5:15, 2:-2]
     assert np.allclose(nut, cs ** 2 * 0.1 * 0.05 * S, rtol=1e-12), f"nu_t {nut.mean():.4g}"
+
+
+def test_probe_values_between_steps_are_interpolated_linearly_in_time():
+    """The run loop does not shorten the flume's step for probes; a probe time passed during a
+    step gets the linear interpolation of the samples at the step's ends."""
+    import numpy as np
+
+    from tisim.flume.probes import Probes
+
+    class Buf:
+        buffer = []
+
+    b = Buf()
+    before = (1.0, np.array([[0.0, 1.0, 2.0, 3.0]]))
+    now = (1.5, np.array([[1.0, 3.0, 2.0, -3.0]]))
+    Probes.record_between(b, before, now, [1.1, 1.25, 1.5])
+    assert [t for t, _ in b.buffer] == [1.1, 1.25, 1.5]
+    assert np.allclose(b.buffer[1][1], [[0.5, 2.0, 2.0, 0.0]]) and np.allclose(b.buffer[2][1], now[1])
+    Probes.record_between(b, None, now, [1.5])
+    assert np.allclose(b.buffer[-1][1], now[1]), "no earlier sample: the current values"

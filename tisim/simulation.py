@@ -220,11 +220,22 @@ class Simulation:
         t, n = self.time, self.steps
         probes = getattr(self.model, "probes", None)
         if probes is not None and probes.n:
-            # the schedule is always asked (it must move on), then the sample taken once per step
-            due = self.sched["probes"] is None or self.sched["probes"].due(t, n, 0.0)
-            if (due or force_all) and n != getattr(self, "_last_probe", -1):
-                probes.sample(self.model)
-                self._last_probe = n
+            sch = self.sched["probes"]
+            if sch is None:  # every step
+                if n != getattr(self, "_last_probe", -1):
+                    probes.sample(self.model)
+                    self._last_probe = n
+            else:
+                # the steps do not land on probe times: the values at each probe time passed
+                # since the last step are interpolated linearly in time (uniform records)
+                now = (t, probes.read(self.model))
+                tol = 1e-9 * max(1.0, abs(t)) + 1e-12
+                times = []
+                while sch.next_time() <= t + tol:
+                    times.append(sch.next_time())
+                    sch.k += 1
+                probes.record_between(getattr(self, "_probe_prev", None), now, times)
+                self._probe_prev = now
             if force_all or len(probes.buffer) >= 500:
                 probes.flush(self.writer)
         wall = _time.perf_counter() - self._wall0
@@ -256,7 +267,8 @@ class Simulation:
         return diag
 
     def _next_event(self, t_end: float) -> float:
-        times = [s.next_time() for s in self.sched.values() if s is not None]
+        # probes are interpolated between steps (see _fire), so they do not shorten the step
+        times = [s.next_time() for k, s in self.sched.items() if s is not None and k != "probes"]
         return min([t_end] + times)
 
     def step(self):

@@ -63,13 +63,30 @@ class Probes:
             self.pts.from_numpy(pts.astype(runtime.np_real()))
         self.buffer: list[tuple[float, np.ndarray]] = []
 
+    def read(self, model) -> np.ndarray:
+        """The probes' values now [n, 4] (eta, u, w, p), not buffered."""
+        sample(model.C, model.X, model.Z, model.par, self.pts, self.out)
+        return self.out.to_numpy()[: self.n].astype(float)
+
     def sample(self, model) -> np.ndarray | None:
+        """Read and buffer the values at the model's time."""
         if not self.n:
             return None
-        sample(model.C, model.X, model.Z, model.par, self.pts, self.out)
-        values = self.out.to_numpy()[: self.n].astype(float)
+        values = self.read(model)
         self.buffer.append((model.time, values))
         return values
+
+    def record_between(self, before, now, times):
+        """Buffer values at ``times`` by linear interpolation between the samples ``before`` and
+        ``now`` ((time, values) pairs; ``before`` None: the current values)."""
+        t1, v1 = now
+        for t in times:
+            if before is None or t1 - before[0] <= 0.0:
+                self.buffer.append((t, v1.copy()))
+            else:
+                t0, v0 = before
+                a = min(max((t - t0) / (t1 - t0), 0.0), 1.0)
+                self.buffer.append((t, v0 + a * (v1 - v0)))
 
     def flush(self, writer):
         """Append the buffered samples to /flume/probes/<name> (eta m, u m/s, w m/s, p Pa)."""
