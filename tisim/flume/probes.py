@@ -55,6 +55,8 @@ class Probes:
 
     def __init__(self, options):
         self.names = [p.name for p in options.probes]
+        self.points = [(p.x, p.z) for p in options.probes]
+        self._attrs_written = False
         pts = np.array([[p.x, p.z] for p in options.probes], dtype=float).reshape(-1, 2)
         self.n = len(self.names)
         self.pts = runtime.ndarray("flume", "f", (max(self.n, 1), 2))
@@ -99,4 +101,9 @@ class Probes:
             writer.append_many(f"flume/probes/{name}", times,
                                units={"eta": "m", "u": "m/s", "w": "m/s", "p": "Pa"},
                                eta=vals[:, j, 0], u=vals[:, j, 1], w=vals[:, j, 2], p=vals[:, j, 3])
+        if not self._attrs_written:
+            for name, (x, z) in zip(self.names, self.points):
+                # z = 0 (the default): a gauge of eta; otherwise a point probe of u, w, p
+                writer.set_attrs(f"flume/probes/{name}", x=x, z=z, units_xz="m", kind="gauge" if z == 0.0 else "point")
+            self._attrs_written = True
         self.buffer.clear()

@@ -8,7 +8,7 @@ from matplotlib.figure import Figure
 
 
 def gauge_plot(results, path, names=None, title: str = "") -> Path | None:
-    """eta(t) of every probe (or ``names``) in one panel each; t in s, eta in m."""
+    """eta(t) of every gauge and u, w (t) of every point probe (or of ``names``), a panel each; SI units."""
     if "flume/probes" not in results:
         return None
     names = names or list(results["flume/probes"].keys())
@@ -19,8 +19,14 @@ def gauge_plot(results, path, names=None, title: str = "") -> Path | None:
     for j, name in enumerate(names):
         s = results.series(f"flume/probes/{name}")
         ax = fig.add_subplot(len(names), 1, j + 1)
-        ax.plot(s["time"], s["eta"], lw=0.8)
-        ax.set_ylabel("eta (m)")
+        if results[f"flume/probes/{name}"].attrs.get("kind", "gauge") == "point":
+            ax.plot(s["time"], s["u"], lw=0.8, label="u")
+            ax.plot(s["time"], s["w"], lw=0.8, label="w")
+            ax.set_ylabel("u, w (m/s)")
+            ax.legend(fontsize=8, loc="upper left")
+        else:
+            ax.plot(s["time"], s["eta"], lw=0.8)
+            ax.set_ylabel("eta (m)")
         ax.set_title(name, fontsize=9, loc="left")
         ax.grid(alpha=0.3)
         if j == len(names) - 1:
