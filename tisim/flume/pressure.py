@@ -327,16 +327,7 @@ def vcycle_serial(mg: ND, lv: ND, nz: ti.i32, nlev: ti.i32):
     The levels are a run-time loop, so this kernel is compiled once for every grid."""
     ti.loop_config(serialize=True)
     for _ in range(1):
-        for l in range(nlev - 1):
-            _line_sweep(mg, lv, l, nz, 0, False)
-            _line_sweep(mg, lv, l, nz, 1, False)
-            _restrict(mg, lv, l, nz, False)
-        _coarsest(mg, lv, nlev - 1, nz)
-        for ll in range(nlev - 1):
-            l = nlev - 2 - ll
-            _prolong(mg, lv, l, nz, False)
-            _line_sweep(mg, lv, l, nz, 1, False)
-            _line_sweep(mg, lv, l, nz, 0, False)
+        _vcycle_nested(mg, lv, nz, nlev)
 
 
 @ti.kernel
