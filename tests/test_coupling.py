@@ -176,3 +176,36 @@ def test_a_neutrally_buoyant_stone_follows_the_recorded_wave():
         worst = max(worst, np.hypot(s["vel"][0, 0] - u[0], s["vel"][0, 1] - w[0]))
         amp = max(amp, np.hypot(u[0], w[0]))
     assert worst < 0.03 * amp, f"stone-water velocity difference {worst:.4f} m/s, orbital amplitude {amp:.3f} m/s"
+
+
+def test_record_level_is_the_top_of_the_wet_cells():
+    """A run-up sheet over unsaturated rubble (F ~ 0 in its pores) sets the level at its own top,
+    so the stones under it are wet; the column sum of F would put it near the bed."""
+    from tisim.coupling.record import wet_level
+
+    F = np.zeros((3, 8))
+    F[0, :3], F[0, 3] = 1.0, 0.3          # still water: 3 full cells and a part-filled one
+    F[1, :2], F[1, 5], F[1, 6] = 1.0, 1.0, 0.4   # saturated base, dry pores, a sheet on top
+    solid = np.zeros((3, 8), bool)
+    solid[2, 0] = True                    # a dry column on a solid cell
+    level = wet_level(F, solid, -2.0, 0.5)
+    assert np.allclose(level, [-0.35, 1.2, -1.5], atol=1e-12), (
+        f"levels {level}: expected the still surface -0.35 m, the sheet's top 1.2 m, the solid's top -1.5 m")
+
+
+def test_profile_falls_back_to_the_bed_where_no_stone_lies():
+    """A stone rolled onto the bare lower slope is a deposit: the profile there is the bed."""
+    from tisim.coupling.section import bed_level
+
+    walls = np.array([[-10.0, -5.0, 0.0, 0.0], [0.0, 0.0, 10.0, 0.0], [10.0, 0.0, 10.0, 5.0]])  # slope, flat, wall
+    xg = np.linspace(-10.0, 10.0, 401)
+    bed = bed_level(walls, xg)
+    assert np.allclose(bed, np.where(xg < 0, 0.5 * xg, 0.0), atol=1e-12), "bed = the slope, then the flat (vertical wall ignored)"
+    p0 = profile([5.0], [0.5], [0.5], xg, floor=bed)
+    p1 = profile([5.0, -4.0], [0.5, -1.5], [0.5, 0.5], xg, floor=bed)
+    a = change_areas(xg, p1, p0)
+    assert np.isfinite(p0).all() and a["eroded"] == 0.0
+    # upper half-disc (pi r^2/2) plus the strip between its diameter (z = -1.5) and the bed
+    # (mean z = -2 over the disc's width 1 m): 0.393 + 0.5 m^2
+    assert a["deposited"] == pytest.approx(math.pi * 0.25 / 2 + 0.5, rel=0.05), (
+        "the stone on the slope adds its area above the bed")

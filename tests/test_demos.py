@@ -18,7 +18,7 @@ def test_every_demo_is_tested():
     assert {p.stem for p in DEMOS.glob("*.py")} <= set(DEMO_NAMES), "a demo without a test"
 
 
-DEMO_NAMES = ["pile_settling", "column_collapse", "revetment_packing"]
+DEMO_NAMES = ["pile_settling", "column_collapse", "revetment_packing", "revetment_coupled"]
 
 
 def test_pile_settling_demo(tmp_path):
@@ -36,3 +36,11 @@ def test_revetment_packing_demo(tmp_path):
     r = load("revetment_packing").main(short=True, out=tmp_path)
     assert r["n"] > 200 and r["max_displacement_D"] < 0.1
     assert (tmp_path / "section.png").exists()
+
+
+def test_revetment_coupled_demo(tmp_path):
+    """The coupler stepped call by call (prepare, flow_period, dem_wave, update_section), a frame after each."""
+    r = load("revetment_coupled").main(short=True, out=tmp_path)
+    assert [h["wave"] for h in r["history"]] == [1], "one stage of one DEM wave in short mode"
+    assert len(r["frames"]) == 3 and all(p.stat().st_size > 5000 for p in r["frames"])
+    assert (tmp_path / "result.h5").exists() and (tmp_path / "profiles.png").exists()

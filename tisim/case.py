@@ -7,6 +7,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Optional
 
+from .coupling.options import CouplingOptions
 from .dem.options import StoneOptions
 from .flume.options import FlumeOptions
 from .options import (REQUIRED, CaseError, GuardOptions, OutputOptions, RunOptions, opt, parse, read_toml,
@@ -24,16 +25,66 @@ class CaseOptions:
     guards: GuardOptions = section(GuardOptions)
     flume: Optional[FlumeOptions] = opt(None, doc="the porous-body VOF wave flume")
     stones: Optional[StoneOptions] = opt(None, doc="the stone model (DEM)")
+    coupling: Optional[CouplingOptions] = opt(None, doc="the staggered flume-stone coupler (needs [flume] and [stones])")
 
     def check(self):
         if self.stones is None and self.flume is None:
             yield "the case declares no model: add a [flume] or a [stones] section"
-        if self.stones is not None and self.flume is not None:
-            yield "[flume] and [stones] together need the flume-stone coupler, which this version does not have yet"
+        if self.coupling is None:
+            if self.stones is not None and self.flume is not None:
+                yield "[flume] and [stones] together need a [coupling] section (the staggered coupler)"
+            return
+        if self.stones is None or self.flume is None:
+            yield "coupling: a coupled case needs both a [flume] and a [stones] section"
+            return
+        yield from coupled_case_problems(self.coupling, self.flume, self.stones)
 
     @property
     def models(self) -> list[str]:
         return [name for name in ("flume", "stones") if getattr(self, name) is not None]
+
+
+def coupled_case_problems(c, flume, stones):
+    """Cross-checks of a coupled case, before anything is allocated: the section inside the
+    flume, the record region covering the stones and inside the flume, the same water."""
+    if flume.waves is None:
+        yield "coupling: the flume needs a wave maker ([flume.waves]); the record is one wave period"
+    names = [z.name for z in flume.porous]
+    if c.porous_zone not in names:
+        yield (f"coupling.porous_zone: got {c.porous_zone!r}; expected the name of a [[flume.porous]] zone "
+               f"({', '.join(map(repr, names)) or 'none declared'})")
+    fx0, fx1 = flume.x
+    fz0, fz1 = flume.z
+    # the initial section: the fill region, cut at the trim profile's top
+    pts = list(stones.fill.region)
+    z_top = max(z for _, z in pts)
+    if stones.settle is not None and stones.settle.trim_above:
+        z_top = min(z_top, max(z for _, z in stones.settle.trim_above))
+    sx0, sx1 = min(x for x, _ in pts), max(x for x, _ in pts)
+    sz0 = min(z for _, z in pts)
+    if sx0 + c.x_toe < fx0 or sx1 + c.x_toe > fx1 or sz0 < fz0 or z_top > fz1:
+        yield (f"coupling.x_toe: the section (stones' fill x {sx0:g}..{sx1:g} m, z {sz0:g}..{z_top:g} m) at "
+               f"x_toe = {c.x_toe:g} m lies at flume x {sx0 + c.x_toe:g}..{sx1 + c.x_toe:g} m, outside the flume "
+               f"(x {fx0:g}..{fx1:g} m, z {fz0:g}..{fz1:g} m)")
+    r = c.record_region
+    if len(r) == 4:
+        if r[0] > sx0 or r[1] < sx1 or r[2] > sz0 or r[3] < z_top:
+            yield (f"coupling.record_region: got {list(r)} m; it must cover the stones' initial section "
+                   f"(x {sx0:g}..{sx1:g} m, z {sz0:g}..{z_top:g} m), or they would feel no waves")
+        if r[0] + c.x_toe < fx0 or r[1] + c.x_toe > fx1 or r[2] < fz0 or r[3] > fz1:
+            yield (f"coupling.record_region: got {list(r)} m (section x), flume x {r[0] + c.x_toe:g}..{r[1] + c.x_toe:g} m; "
+                   f"it must lie inside the flume (x {fx0:g}..{fx1:g} m, z {fz0:g}..{fz1:g} m)")
+    if not stones.forces.morison:
+        yield "stones.forces.morison: a coupled case needs the wave forces on (true)"
+    if abs(stones.forces.water_density - flume.density) > 1e-9:
+        yield (f"stones.forces.water_density: got {stones.forces.water_density:g} kg/m^3; expected the flume's "
+               f"density {flume.density:g} kg/m^3 (one water)")
+    if flume.water.level is not None and abs(stones.forces.swl - flume.water.level) > 1e-9:
+        yield (f"stones.forces.swl: got {stones.forces.swl:g} m; expected the flume's still water level "
+               f"{flume.water.level:g} m")
+    gx = c.steady.gauge_x + c.x_toe
+    if not fx0 < gx < fx1:
+        yield f"coupling.steady.gauge_x: got {c.steady.gauge_x:g} m (flume x {gx:g} m); outside the flume (x {fx0:g}..{fx1:g} m)"
 
 
 @dataclass(frozen=True)

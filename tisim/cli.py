@@ -6,7 +6,7 @@ import shlex
 import sys
 from pathlib import Path
 
-DEFAULT_CASE = "revetment_packing"
+DEFAULT_CASE = "revetment"
 
 
 def _init(args):
@@ -21,10 +21,15 @@ def cmd_run(args) -> int:
     from .scene import Scene
     from .simulation import Simulation, SimulationError
 
+    from .coupling.coupler import CouplingError, StaggeredCoupler
+
     cmdline = "tisim " + " ".join(shlex.quote(a) for a in sys.argv[1:])
     try:
         if args.restart:
             _init(args)
+            if _is_coupled_checkpoint(args.restart):
+                return _report_coupled(StaggeredCoupler.restart(args.restart, args.out, command_line=cmdline).run(),
+                                       args.out)
             sim = Simulation.restart(args.restart, args.out, command_line=cmdline)
         else:
             source = args.case or DEFAULT_CASE
@@ -32,12 +37,14 @@ def cmd_run(args) -> int:
             info = _init(args)
             print(f"[tisim] case {case.name} ({'quick' if args.quick else 'full'}) on {info.arch}, "
                   f"float{info.precision}; output in {args.out}", file=sys.stderr)
+            if case.options.coupling is not None:
+                return _report_coupled(StaggeredCoupler(case, args.out, command_line=cmdline).run(), args.out)
             sim = Simulation(Scene(case).build(), args.out, command_line=cmdline)
         summary = sim.run()
     except CaseError as exc:
         print(f"tisim: {exc}", file=sys.stderr)
         return 2
-    except SimulationError as exc:
+    except (SimulationError, CouplingError) as exc:
         print(f"tisim: run stopped: {exc}", file=sys.stderr)
         return 3
     except FileNotFoundError as exc:
@@ -46,6 +53,28 @@ def cmd_run(args) -> int:
     print(f"result: {summary.result}")
     if summary.animation:
         print(f"animation: {summary.animation}")
+    return 0
+
+
+def _is_coupled_checkpoint(path) -> bool:
+    import json
+
+    import h5py
+
+    with h5py.File(path, "r") as f:
+        return bool(json.loads(f.attrs.get("simulation", "{}")).get("coupler"))
+
+
+def _report_coupled(summary: dict, out) -> int:
+    D = summary["diameter"]
+    t = summary["timings"]
+    print(f"result: {Path(out) / 'result.h5'}")
+    print(f"stages {summary['stages']}, DEM waves {summary['waves']}: x_e/D after stage 1 "
+          f"{summary['x_e_first_stage'] / D:+.2f}, final {summary['x_e_final'] / D:+.2f}; eroded "
+          f"{summary['eroded']:.2f} m2/m, deposited {summary['deposited']:.2f} m2/m; {summary['moved']} stones "
+          f"moved more than D")
+    print(f"wall time {summary['wall_s']:.0f} s: packing {t['prepare']:.0f} s, flume {t['flume']:.0f} s, "
+          f"stones {t['stones']:.0f} s, output {t['output']:.0f} s")
     return 0
 
 

@@ -1,11 +1,14 @@
-"""Flume <-> stones: the one-period flow record and the section (the paper's hand-over).
+"""Flume <-> stones: the one-period flow record, the section, and the staggered coupler
+(the paper's hand-over and procedure).
 
-The staggered coupler that alternates the two models is not built yet (issue 5); what is here
-is tested on its own: :class:`~tisim.coupling.record.FlowRecord` (capture from a flume, HDF5,
-sampled by the stone kernel) and :mod:`~tisim.coupling.section` (profile, x_e, areas, porous
-polygon).
+:class:`~tisim.coupling.record.FlowRecord` (capture from a flume, HDF5, sampled by the stone
+kernel), :mod:`~tisim.coupling.section` (profile, x_e, areas, porous polygon) and
+:class:`~tisim.coupling.coupler.StaggeredCoupler` (``flow_period``, ``dem_wave``,
+``update_section``, ``run``, ``restart``).
 """
+from .coupler import CouplingError, StaggeredCoupler
 from .record import FlowRecord
 from .section import change_areas, moved_more_than, porous_polygon, profile, swl_crossing, x_e
 
-__all__ = ["FlowRecord", "change_areas", "moved_more_than", "porous_polygon", "profile", "swl_crossing", "x_e"]
+__all__ = ["CouplingError", "FlowRecord", "StaggeredCoupler", "change_areas", "moved_more_than", "porous_polygon",
+           "profile", "swl_crossing", "x_e"]

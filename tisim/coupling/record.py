@@ -8,8 +8,11 @@ centres of a rectangular window of the flume grid:
                            du/dt by periodic central differences in time, the gradients by
                            central differences in space (one-sided at the window's edges)
     F        [nt, nx, nz]  volume of fluid
-    eta      [nt, nx]      water level of each column [m]: z0 + sum F dz over the whole
-                           column (solid cells count as full), as the flume's open boundaries
+    eta      [nt, nx]      water level of each column [m]: the top of its highest wet cell
+                           (F >= 1/2, or solid), plus F dz of the cell above it; the stones'
+                           wetted fraction is taken under it.  Not the column sum of F: a
+                           run-up sheet over unsaturated rubble (F ~ 0 in its pores) would
+                           count only its own thickness and leave the stones under it dry.
 
 The record is periodic: sampled at time t it is read at phase ((t - t0)/T) mod 1, linear in
 time and bilinear in space between cell centres (clamped at the window's edges).  The stone
@@ -24,6 +27,18 @@ import math
 import numpy as np
 from .. import runtime
 from ..dem.forcing import FLOW_RECORD, RECORD_HEADER
+
+
+def wet_level(F, solid, z0: float, dz: float) -> np.ndarray:
+    """Water level [m] of each column of F [nx, nz]: the top of the highest cell with F >= 1/2
+    (or solid), plus F dz of the cell above it; z0 where no cell is wet."""
+    nx, nz = F.shape
+    wet = (F >= 0.5) | solid
+    any_wet = wet.any(axis=1)
+    top = np.where(any_wet, nz - 1 - np.argmax(wet[:, ::-1], axis=1), -1)
+    above = np.minimum(top + 1, nz - 1)
+    part = np.where(top + 1 < nz, F[np.arange(nx), above], 0.0)
+    return z0 + (top + 1) * dz + part * dz
 
 
 class FlowRecord:
@@ -112,8 +127,7 @@ class FlowRecord:
             u[j] = 0.5 * (f["u"][ii] + f["u"][ii + 1])[:, kk]
             w[j] = 0.5 * (f["w"][:, kk] + f["w"][:, kk + 1])[ii]
             F[j] = f["F"][np.ix_(ii, kk)]
-            col = np.where(f["solid"], 1.0, f["F"])  # as the flume's column level
-            eta[j] = g.z0 + col[ii].sum(axis=1) * g.dz
+            eta[j] = wet_level(f["F"][ii], f["solid"][ii], g.z0, g.dz)
             if on_sample is not None:
                 on_sample(flume)
         # finish the period so that the flume stands at t0 + T

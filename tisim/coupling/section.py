@@ -11,6 +11,9 @@ offshore (x increasing toward the shore), linearly interpolated between grid poi
 that position minus the initial section's: **positive = recession** (the profile at SWL moved
 shoreward, erosion), negative = advance (deposition).  The paper plots x_e/D.
 
+Bed.  Where no stone lies, the section is the fixed bed (the walls under the stones), so a
+stone rolled onto the bare lower slope is a deposit (``bed_level``, ``profile(..., floor=)``).
+
 Areas.  Between two profiles on the same grid: eroded = integral of max(z_0 - z, 0) dx,
 deposited = integral of max(z - z_0, 0) dx [m^2 per m], where both are defined.
 """
@@ -19,9 +22,27 @@ from __future__ import annotations
 import numpy as np
 
 
-def profile(x_stones, z_stones, radii, x_grid):
+def bed_level(segments, x_grid):
+    """The fixed bed under the stones: at each x the highest non-vertical wall segment
+    (x0, z0, x1, z1) spanning it [m]; NaN where none does."""
+    xg = np.asarray(x_grid, float)
+    out = np.full(xg.shape, -np.inf)
+    for x0, z0, x1, z1 in np.asarray(segments, float).reshape(-1, 4):
+        if abs(x1 - x0) < 1e-12:
+            continue
+        a, b = (x0, z0, x1, z1), (x1, z1, x0, z0)
+        xa, za, xb, zb = a if x0 < x1 else b
+        on = (xg >= xa) & (xg <= xb)
+        out[on] = np.maximum(out[on], za + (zb - za) * (xg[on] - xa) / (xb - xa))
+    out[~np.isfinite(out)] = np.nan
+    return out
+
+
+def profile(x_stones, z_stones, radii, x_grid, floor=None):
     """Upper envelope z_p(x_grid) [m] of discs at (x_stones, z_stones) with radii [m]; NaN where
-    no disc covers x.  Memory-light: stones are taken in chunks of 4096."""
+    no disc covers x.  With ``floor`` (e.g. :func:`bed_level`) the profile is the higher of the
+    two, so that stones moved onto the bare bed count as deposits.  Memory-light: stones are
+    taken in chunks of 4096."""
     xs = np.asarray(x_stones, float)
     zs = np.asarray(z_stones, float)
     rs = np.broadcast_to(np.asarray(radii, float), xs.shape)
@@ -34,7 +55,7 @@ def profile(x_stones, z_stones, radii, x_grid):
         cand = np.where(h2 >= 0.0, zs[a:a + 4096, None] + np.sqrt(np.maximum(h2, 0.0)), -np.inf)
         top = np.maximum(top, cand.max(axis=0))
     top[~np.isfinite(top)] = np.nan
-    return top
+    return top if floor is None else np.fmax(top, np.asarray(floor, float))
 
 
 def swl_crossing(x_grid, z_profile, swl: float = 0.0) -> float:

@@ -1,10 +1,10 @@
 """Forces of the water on the stones, and the flows that supply them.
 
 Per metre width, a disc of diameter D has volume V = pi D^2/4 and projected height D.
-With phi the submerged fraction (1 or 0 by the paper's SWL rule, or the disc area under the
-local water level), u the water velocity and a = Du/Dt its acceleration at the stone centre:
+With phi the submerged fraction (the disc area under the flow's local water level), u the
+water velocity and a = Du/Dt its acceleration at the stone centre:
 
-    buoyancy      +rho V g phi (up)
+    buoyancy      +rho V g phi (up), or +rho V g [z_c < SWL] by the paper's SWL rule
     Morison       phi [ rho C_M V a  +  1/2 rho C_D D |u - v| (u - v) ]
     added mass    m' = rho C_a V phi,  C_a = C_M - 1, on the left-hand side (eqs. 5-6)
 

@@ -250,12 +250,12 @@ def _one_step(si: ti.template(), so: ti.template(), prop: ti.template(), aux: ti
                         a[5] = acc[1]
                         a[6] = lev
                         aux[i] = a
-                phi = 0.0
+                # wetted fraction under the flow's water level: the wave forces act wherever the
+                # water is; the paper's SWL rule (buoyancy == 1) is for the buoyancy only
+                phi = submerged_fraction(xi[1], ri, a[6])
                 if ti.static(buoyancy == 1):
-                    phi = 1.0 if xi[1] < swl else 0.0
-                else:
-                    phi = submerged_fraction(xi[1], ri, a[6])
-                if ti.static(buoyancy != 0):
+                    f[1] += rho * vol * g * (1.0 if xi[1] < swl else 0.0)
+                elif ti.static(buoyancy != 0):
                     f[1] += rho * vol * g * phi
                 if ti.static(morison != 0):
                     rel = ti.Vector([a[2], a[3]]) - vi

@@ -96,6 +96,11 @@ class SettleOptions:
     max_speed: float = opt(0.01, unit="m/s", gt=0.0, doc="settled when every stone is slower than this")
     max_time: float = opt(30.0, unit="s", gt=0.0, doc="give up settling after this simulated time")
     resettle: bool = opt(True, doc="settle again after trimming and removing the temporary walls")
+    trim_passes: int = opt(1, ge=1, le=10, doc="trim to the target and settle again this many times in all (a free face slumps when its wall goes)")
+
+    def check(self):
+        if self.trim_passes > 1 and not (self.trim_above and self.resettle):
+            yield "trim_passes: more than one pass needs trim_above and resettle = true"
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -124,6 +124,15 @@ def prepare_section(model, log=None) -> dict:
     model.remove_temporary_walls()
     if s.resettle:
         info["second"] = settle(model, s.max_speed, s.max_time, log=log)
+        # a free face slumps when the wall goes; trimming the slumped stones again and settling
+        # brings the face closer to the target (each pass moves less)
+        for k in range(s.trim_passes - 1):
+            st = model.state()
+            keep = below_profile(st["pos"], st["radius"], s.trim_above, s.trim_rule)
+            model.set_stones(st["pos"][keep], st["radius"][keep], fixed=st["fixed"][keep])
+            if log:
+                log(f"trim pass {k + 2}: {int((~keep).sum())} stones above the target profile removed; {model.n} remain")
+            info[f"pass{k + 2}"] = settle(model, s.max_speed, s.max_time, log=log)
     model.time = 0.0
     model.step_count = 0
     info["n_stones"] = model.n

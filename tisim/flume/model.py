@@ -373,6 +373,33 @@ class FlumeModel:
         self.total_iterations, self.volume0 = int(s["total_iterations"]), float(s["volume0"])
         self.critical_dt()
 
+    def continue_from(self, other: "FlumeModel"):
+        """Take the water (F, p, u, w, liquid flags) and the clock of ``other``, a flume on the same
+        grid whose porous zones differ (the coupler's next stage: the waves are already there).
+        The water volume is re-based on this flume's porosity: where rubble came or went, the
+        same F holds a different volume, so the volume budget starts again here."""
+        g, h = self.grid, other.grid
+        if (g.nx, g.nz, g.dx, g.dz, g.x0, g.z0) != (h.nx, h.nz, h.dx, h.dz, h.x0, h.z0):
+            raise ValueError("continue_from: the flumes' grids differ")
+        C, Co = self.C.to_numpy(), other.C.to_numpy()
+        X, Xo = self.X.to_numpy(), other.X.to_numpy()
+        Z, Zo = self.Z.to_numpy(), other.Z.to_numpy()
+        free = C[C_SOLID] < 0.5
+        C[C_F] = np.where(free, Co[C_F], 0.0)
+        C[C_P] = Co[C_P]
+        C[C_LIQ] = np.where(free, Co[C_LIQ], 0.0)
+        X[F_U] = np.where(X[F_G] > 0.0, Xo[F_U], 0.0)
+        Z[F_U] = np.where(Z[F_G] > 0.0, Zo[F_U], 0.0)
+        self.C.from_numpy(C)
+        self.X.from_numpy(X)
+        self.Z.from_numpy(Z)
+        self.volume0 = float(np.sum(C[C_F] * C[C_GV]) * g.dx * g.dz)
+        st = np.zeros(4)
+        st[vof.S_VOLUME] = self.volume0
+        self.stats.from_numpy(st.astype(runtime.np_real()))
+        self.time, self.step_count = other.time, other.step_count
+        self.dt, self.last_dt = other.dt, other.last_dt
+
     def warmup(self):
         """Compile every kernel of a step without changing the state (a step, then undo)."""
         sd = self.state_dict()

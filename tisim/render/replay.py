@@ -18,6 +18,10 @@ def render_results(result, out=None, every: int = 1, quantity: str | None = None
     out = Path(out) if out else result.parent / "replay"
     out.mkdir(parents=True, exist_ok=True)
     with open_results(result) as res:
+        if res.attrs().get("kind") == "staggered_coupling":
+            from .coupled import render_coupled
+
+            return render_coupled(result, out)
         if "flume/snapshots" in res:
             return _render_flume(res, out, every, quantity)
         if "stones/snapshots" not in res:

@@ -1,0 +1,260 @@
+"""Figures of a coupled run (the paper's Figs. 5-8), from its result.h5 alone.
+
+    fig5_stage<k>.png   quarter periods of the stage's first DEM wave: the record's velocity
+                        vectors over the structure (left), the stones near SWL (right), t/T
+    profiles.png        the profile after each stage over the initial one (Figs. 6-8)
+    x_e.png             x_e/D against t/T for each stage (Figs. 6-8, lower panels)
+    evolution.gif       the whole section after every quarter period, across waves and stages
+
+x is measured from the toe of the upper rubble, z from SWL, in metres (the paper's axes).
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import h5py
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.collections import PatchCollection
+from matplotlib.figure import Figure
+from matplotlib.patches import Circle
+
+from ..coupling.section import profile as _profile, x_e as _x_e
+
+
+def _fig(w, h):
+    fig = Figure(figsize=(w, h), dpi=100)
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def _discs(ax, pos, radius, color, cmap="viridis", clim=(0.0, 1.0)):
+    pc = PatchCollection([Circle((x, z), r) for (x, z), r in zip(pos, radius)], cmap=cmap, linewidths=0)
+    pc.set_array(np.asarray(color, float))
+    pc.set_clim(*clim)
+    ax.add_collection(pc)
+    return pc
+
+
+def _walls(ax, seg):
+    for s in np.asarray(seg).reshape(-1, 4):
+        ax.plot([s[0], s[2]], [s[1], s[3]], "k-", lw=1.2)
+
+
+def _stages(f):
+    return sorted((int(k) for k in f["stages"].keys()), key=int) if "stages" in f else []
+
+
+def _states(f, k):
+    g = f.get(f"stages/{k}/states")
+    if g is None or g["pos"].shape[0] == 0:
+        return None
+    return g
+
+
+def render_coupled(source, out) -> Path:
+    """Write the figures of a coupled result (an open h5py File or a path) into ``out``."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    if isinstance(source, (str, Path)):
+        with h5py.File(source, "r") as f:
+            return render_coupled(f, out)
+    f = source
+    sec = f["section"]
+    x, p0 = sec["x"][...], sec["initial_profile"][...]
+    radius, pos0, walls = sec["radius"][...], sec["initial_pos"][...], sec["walls"][...]
+    D, swl = float(sec.attrs["diameter"]), float(sec.attrs["swl"])
+    for k in _stages(f):
+        if _states(f, k) is not None and "record" in f[f"stages/{k}"]:
+            fig5(f, k, out / f"fig5_stage{k}.png")
+    profiles_plot(f, out / "profiles.png")
+    x_e_plot(f, out / "x_e.png")
+    evolution(f, out / "evolution.gif")
+    return out
+
+
+def fig5(f, k, path, zoom=(2.0, 16.0, -4.0, 4.0), view=(-16.0, 27.0, -15.0, 6.0)):
+    """Fig. 5: the four quarter periods of stage k's first DEM wave."""
+    sec = f["section"]
+    radius, pos0, walls = sec["radius"][...], sec["initial_pos"][...], sec["walls"][...]
+    D = float(sec.attrs["diameter"])
+    g = f[f"stages/{k}"]
+    rec = g["record"]
+    rx, rz, u, w, F, eta = (rec[n][...] for n in ("x", "z", "u", "w", "F", "eta"))
+    st = g["states"]
+    wave = st["wave"][...]
+    rows = np.nonzero(wave == wave.min())[0]   # the stage's first wave: where the stones move
+    fig = _fig(12.8, 2.6 * len(rows) + 0.4)
+    ii = slice(None, None, 2)
+    kk = slice(None, None, 2)
+    for r, j in enumerate(rows):
+        phase = float(st["time"][j]) % 1.0
+        phase = 1.0 if phase < 1e-9 else phase
+        jr = int(round(phase * u.shape[0])) % u.shape[0]
+        pos, vel = st["pos"][j], st["vel"][j]
+        a1 = fig.add_subplot(len(rows), 2, 2 * r + 1)
+        wet = F[jr] > 0.5
+        X, Z = np.meshgrid(rx, rz, indexing="ij")
+        a1.fill_between(rx, view[2], eta[jr], color="#cfe3f3", lw=0)
+        a1.add_collection(PatchCollection([Circle(p, q) for p, q in zip(pos, radius)], color="0.55", lw=0))
+        q = a1.quiver(X[ii, kk][wet[ii, kk]], Z[ii, kk][wet[ii, kk]], u[jr][ii, kk][wet[ii, kk]],
+                      w[jr][ii, kk][wet[ii, kk]], color="tab:blue", scale=80.0, width=0.0016)
+        if r == 0:
+            a1.quiverkey(q, 0.88, 1.06, 5.0, "5 m/s", labelpos="E", fontproperties={"size": 8})
+        _walls(a1, walls)
+        a1.set_xlim(view[0], view[1])
+        a1.set_ylim(view[2], view[3])
+        a1.set_aspect("equal")
+        a1.set_ylabel("z (m)")
+        a1.text(0.01, 0.95, f"t/T = {phase:.2f}", transform=a1.transAxes, va="top", fontsize=9)
+        a2 = fig.add_subplot(len(rows), 2, 2 * r + 2)
+        speed = np.hypot(*vel.T)
+        pc = _discs(a2, pos, radius, speed, cmap="magma_r", clim=(0.0, 1.0))
+        a2.fill_between(rx, zoom[2], eta[jr], color="#cfe3f3", lw=0, zorder=0)
+        a2.plot(f["section/x"][...], f["section/initial_profile"][...], "k--", lw=0.8)
+        a2.set_xlim(zoom[0], zoom[1])
+        a2.set_ylim(zoom[2], zoom[3])
+        a2.set_aspect("equal")
+        if r == len(rows) - 1:
+            a1.set_xlabel("x from the toe (m)")
+            a2.set_xlabel("x from the toe (m)")
+        if r == 0:
+            a1.set_title(f"stage {k}, DEM wave {int(wave.min())}: the record's velocity", fontsize=9)
+            a2.set_title("stones near SWL (colour: speed, m/s; dashed: initial profile)", fontsize=9)
+            fig.colorbar(pc, ax=a2, shrink=0.8, label="speed (m/s)")
+    fig.tight_layout()
+    fig.savefig(path)
+    return path
+
+
+def profiles_plot(f, path, view=(-16.0, 27.0, -10.0, 6.0)):
+    """Figs. 6-8: the profile after each stage over the initial one."""
+    sec = f["section"]
+    x, p0 = sec["x"][...], sec["initial_profile"][...]
+    D = float(sec.attrs["diameter"])
+    fig = _fig(9.6, 4.2)
+    ax = fig.add_subplot(1, 1, 1)
+    ax.plot(x, p0, "k-", lw=1.6, label="initial")
+    for k in _stages(f):
+        g = f[f"stages/{k}"]
+        if "profile_after" in g:
+            xe = g.attrs.get("after_x_e", np.nan)
+            ax.plot(x, g["profile_after"][...], lw=1.1, label=f"after stage {k} (x_e/D = {xe / D:+.2f})")
+    ax.axhline(float(sec.attrs["swl"]), color="tab:blue", lw=0.8, ls=":", label="SWL")
+    ax.set_xlim(view[0], view[1])
+    ax.set_ylim(view[2], view[3])
+    ax.set_aspect("equal")
+    ax.set_xlabel("x from the toe of the upper rubble (m)")
+    ax.set_ylabel("z from SWL (m)")
+    ax.legend(fontsize=8, loc="lower right")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path)
+    return path
+
+
+def stage_x_e(f, k):
+    """(t/T, x_e/D) of stage k at every stored state (from the stored positions)."""
+    sec = f["section"]
+    x, p0, radius = sec["x"][...], sec["initial_profile"][...], sec["radius"][...]
+    D, swl = float(sec.attrs["diameter"]), float(sec.attrs["swl"])
+    st = _states(f, k)
+    if st is None:
+        return np.zeros(0), np.zeros(0)
+    t = np.r_[0.0, st["time"][...]]
+    before = f[f"stages/{k}/profile_before"][...]
+    xs = [_x_e(x, before, p0, swl)]
+    for j in range(st["pos"].shape[0]):
+        p = st["pos"][j]
+        xs.append(_x_e(x, _profile(p[:, 0], p[:, 1], radius, x, floor=sec["bed"][...]), p0, swl))
+    return t, np.asarray(xs) / D
+
+
+def x_e_plot(f, path):
+    """x_e/D against t/T, one panel per stage (the lower panels of Figs. 6-8)."""
+    ks = _stages(f)
+    fig = _fig(9.6, 1.9 * max(len(ks), 1) + 0.5)
+    for n, k in enumerate(ks):
+        ax = fig.add_subplot(max(len(ks), 1), 1, n + 1)
+        t, xe = stage_x_e(f, k)
+        ax.plot(t, xe, "o-", ms=3, lw=1.0)
+        ax.axhline(0.0, color="k", lw=0.6)
+        ax.set_ylabel("x_e / D")
+        ax.set_title(f"stage {k} (x_e > 0: recession at SWL)", fontsize=9, loc="left")
+        ax.grid(alpha=0.3)
+        if n == len(ks) - 1:
+            ax.set_xlabel("t / T (DEM waves of the stage)")
+    fig.tight_layout()
+    fig.savefig(path)
+    return path
+
+
+def evolution(f, path, view=(-16.0, 27.0, -10.0, 6.0), width_px: int = 860):
+    """An animation of the section after every stored quarter period, across stages."""
+    from .animation import write_animation
+
+    sec = f["section"]
+    x, p0 = sec["x"][...], sec["initial_profile"][...]
+    radius, pos0, walls = sec["radius"][...], sec["initial_pos"][...], sec["walls"][...]
+    D = float(sec.attrs["diameter"])
+    frames = []
+    for k in _stages(f):
+        st = _states(f, k)
+        if st is None:
+            continue
+        for j in range(st["pos"].shape[0]):
+            pos = st["pos"][j]
+            fig = _fig(width_px / 100, width_px / 100 * 0.42)
+            ax = fig.add_subplot(1, 1, 1)
+            disp = np.hypot(*(pos - pos0).T) / D
+            _discs(ax, pos, radius, np.minimum(disp, 3.0), cmap="viridis", clim=(0.0, 3.0))
+            ax.plot(x, p0, "k--", lw=0.8)
+            _walls(ax, walls)
+            ax.axhline(float(sec.attrs["swl"]), color="tab:blue", lw=0.6, ls=":")
+            ax.set_xlim(view[0], view[1])
+            ax.set_ylim(view[2], view[3])
+            ax.set_aspect("equal")
+            ax.set_xlabel("x from the toe (m)")
+            ax.set_ylabel("z (m)")
+            ax.set_title(f"stage {k}, t/T = {float(st['time'][j]):.2f} (colour: displacement / D, 0-3)", fontsize=9)
+            fig.tight_layout()
+            fig.canvas.draw()
+            frames.append(np.asarray(fig.canvas.buffer_rgba())[..., :3].copy())
+    return write_animation(frames, path, fps=6.0) if frames else None
+
+
+def coupler_frame(coupler, path, title: str = "", view=(-16.0, 27.0, -15.0, 6.0), width_px: int = 960):
+    """A frame of a live :class:`~tisim.coupling.coupler.StaggeredCoupler` (for interactive use):
+    the stones coloured by displacement / D, the initial profile, and, once a record exists,
+    its velocity vectors and water level at the stones' current phase."""
+    s = coupler.stones.state()
+    D = coupler.D
+    fig = _fig(width_px / 100, width_px / 100 * 0.5)
+    ax = fig.add_subplot(1, 1, 1)
+    rec = coupler.record
+    if rec is not None:
+        phase = ((coupler.stones.time - rec.t0) / rec.period) % 1.0
+        j = int(round(phase * rec.nt)) % rec.nt
+        ax.fill_between(rec.x, view[2], rec.eta[j], color="#cfe3f3", lw=0)
+        X, Z = np.meshgrid(rec.x, rec.z, indexing="ij")
+        wet = rec.F[j] > 0.5
+        sl = (slice(None, None, 2), slice(None, None, 2))
+        ax.quiver(X[sl][wet[sl]], Z[sl][wet[sl]], rec.u[j][sl][wet[sl]], rec.w[j][sl][wet[sl]], color="tab:blue",
+                  scale=80.0, width=0.0015, zorder=3)
+        title = f"{title}   t/T = {phase:.2f}" if title else f"t/T = {phase:.2f}"
+    disp = np.hypot(*(s["pos"] - coupler.pos0).T) / D
+    pc = _discs(ax, s["pos"], s["radius"], np.minimum(disp, 3.0), clim=(0.0, 3.0))
+    fig.colorbar(pc, ax=ax, shrink=0.8, label="displacement / D")
+    ax.plot(coupler.x_grid, coupler.profile0, "k--", lw=0.8, label="initial profile")
+    _walls(ax, coupler.stones.active_walls)
+    ax.set_xlim(view[0], view[1])
+    ax.set_ylim(view[2], view[3])
+    ax.set_aspect("equal")
+    ax.set_xlabel("x from the toe (m)")
+    ax.set_ylabel("z from SWL (m)")
+    ax.set_title(title, fontsize=9)
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path)
+    return path
