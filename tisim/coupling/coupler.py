@@ -190,6 +190,10 @@ class StaggeredCoupler:
                 flume.check(self.o.guards)
                 heights.append(max(eta) - min(eta))
                 means.append(float(np.mean(eta)))
+                el = _time.perf_counter() - t0
+                self.log(f"stage {self.stage} flume: period {k} (t = {flume.time:.1f} s), H at the gauge "
+                         f"{heights[-1]:.3f} m, {el / k:.1f} s per period, at most ~{(max_periods - k + 1) * el / k / 60:.1f} "
+                         f"min to the record")
                 if k >= min_periods and len(heights) >= 2:
                     h1, h0 = heights[-1], heights[-2]
                     if abs(h1 - h0) < st.tolerance * h1 and abs(means[-1] - means[-2]) < st.tolerance * h1:
