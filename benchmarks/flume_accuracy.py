@@ -21,6 +21,20 @@ HERE = Path(__file__).resolve().parent
 
 
 def dam_break_rows(resolutions):
+    """Markdown table of :func:`dam_break_data`."""
+    return dam_break_table(dam_break_data(resolutions))
+
+
+def dam_break_table(rows):
+    lines = ["| grid | front error, best shift | shift (T) | front error, no shift | wall time | steps | CG it./step | volume error |",
+             "|---|---|---|---|---|---|---|---|"]
+    for g, e, s, r, w, n, it, v in rows:
+        lines.append(f"| {g} | {e:.1f} % | {s:.2f} | {r:.1f} % | {w:.1f} s | {n} | {it:.1f} | {v:.1e} |")
+    return "\n".join(lines)
+
+
+def dam_break_data(resolutions):
+    """(grid, front error % after the best shift, shift, error % without, wall s, steps, CG it./step, volume error)."""
     sys.path.insert(0, str(HERE.parent / "tests"))
     from test_flume_physics import best_shift, dam_break, front_history  # the tests' own set-up
 
@@ -38,14 +52,23 @@ def dam_break_rows(resolutions):
         raw = np.abs(np.interp(MM2_T[sel], T, Z) / MM2_Z[sel] - 1).max()
         rows.append((f"{m.grid.nx} x {m.grid.nz} (a/{n})", 100 * err, shift, 100 * raw, wall, m.step_count,
                      m.total_iterations / m.step_count, m.diagnostics()["volume_error"]))
-    lines = ["| grid | front error, best shift | shift (T) | front error, no shift | wall time | steps | CG it./step | volume error |",
-             "|---|---|---|---|---|---|---|---|"]
-    for g, e, s, r, w, n, it, v in rows:
-        lines.append(f"| {g} | {e:.1f} % | {s:.2f} | {r:.1f} % | {w:.1f} s | {n} | {it:.1f} | {v:.1e} |")
-    return "\n".join(lines)
+    return rows
 
 
 def porous_rows(spacings):
+    """Markdown table of :func:`porous_data`."""
+    return porous_table(porous_data(spacings))
+
+
+def porous_table(rows):
+    lines = ["| grid | RMS 0.35 s | 0.75 s | 1.15 s | 1.55 s | 1.95 s | wall time | steps |", "|---|---|---|---|---|---|---|---|"]
+    for g, rms, w, n in rows:
+        lines.append(f"| {g} | " + " | ".join(f"{r:.1f} mm" for r in rms) + f" | {w:.1f} s | {n} |")
+    return "\n".join(lines)
+
+
+def porous_data(spacings):
+    """(grid, RMS [mm] at the five published times, wall s, steps) per cell size (dx, dz) [m]."""
     from tisim.case import load_case
     from tisim.diagnostics.free_surface import column_surface, rms_against
     from tisim.diagnostics.reference_data import LIN1998
@@ -63,10 +86,7 @@ def porous_rows(spacings):
             rms.append(1000 * rms_against(LIN1998[t], m.grid.xc(), column_surface(m.fields()["F"], m.grid)))
         rows.append((f"{m.grid.nx} x {m.grid.nz} ({1000 * dx:.3g} x {1000 * dz:.3g} mm)", rms, time.perf_counter() - t0,
                      m.step_count))
-    lines = ["| grid | RMS 0.35 s | 0.75 s | 1.15 s | 1.55 s | 1.95 s | wall time | steps |", "|---|---|---|---|---|---|---|---|"]
-    for g, rms, w, n in rows:
-        lines.append(f"| {g} | " + " | ".join(f"{r:.1f} mm" for r in rms) + f" | {w:.1f} s | {n} |")
-    return "\n".join(lines)
+    return rows
 
 
 def main(argv=None):

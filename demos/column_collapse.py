@@ -7,7 +7,6 @@ Run:  python demos/column_collapse.py [--short]
 """
 import sys
 
-import numpy as np
 
 import tisim
 from tisim.io.results import open_results

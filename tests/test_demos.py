@@ -2,7 +2,6 @@
 import importlib.util
 from pathlib import Path
 
-import pytest
 
 DEMOS = Path(__file__).resolve().parent.parent / "demos"
 

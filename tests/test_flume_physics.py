@@ -7,7 +7,7 @@ import pytest
 from tisim.case import load_case
 from tisim.diagnostics.free_surface import column_surface, rms_against, surge_front
 from tisim.diagnostics.reference_data import LIN1998, MM1_T, MM1_Z, MM2_H, MM2_T, MM2_TAU, MM2_Z
-from tisim.flume.model import FlumeError, FlumeModel
+from tisim.flume.model import FlumeModel
 from tisim.flume.options import FlumeOptions
 from tisim.options import parse
 

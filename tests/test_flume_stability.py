@@ -88,3 +88,35 @@ def test_nan_is_reported_with_its_cell():
     m.critical_dt()
     with pytest.raises(FlumeError, match=r"NaN or Inf in the flume at cell \(7, 3\) = \(0.0375, 0.0175\) m at t = "):
         m.check(GuardOptions())
+
+
+@pytest.mark.slow
+def test_five_metre_wave_breaks_on_the_revetment_and_overtops_into_the_damped_basin():
+    """H = 5 m, T = 7 s (far above the paper's 3 m) on the paper's section (coarse flume):
+    it breaks on the slope and overtops the crest at +4 m into the basin with the damping zone.
+    The run stays stable: water volume within 0.1 %, speeds bounded, and the basin fills then
+    drains through the porous mound instead of reflecting the water back."""
+    import tisim
+    from tisim.case import load_case
+    from tisim.flume.model import FlumeModel
+
+    tisim.init()
+    o = load_case("revetment_waves", overrides={"flume": {"dx": 2.0, "dz": 0.5, "waves": {"height": 5.0}}}).options
+    fl = FlumeModel(o.flume)
+    g = fl.grid
+    basin = g.xc() > 356.67
+    def basin_volume():
+        f = fl.fields()
+        return float(np.sum((f["F"] * f["gv"])[basin]) * g.dx * g.dz)
+    v0 = basin_volume()
+    most, fastest = v0, 0.0
+    while fl.time < 12 * 7.0:
+        fl.advance(50)
+        d = fl.check(o.guards)
+        fastest = max(fastest, d["max_speed"])
+        most = max(most, basin_volume())
+    d = fl.check(o.guards)
+    assert abs(d["volume_error"]) < 1e-3, f"water volume changed by {d['volume_error']:.2e}"
+    assert fastest < 25.0, f"largest water speed {fastest:.3g} m/s: bounded (breaking bores, not a blow-up)"
+    assert most > v0 + 5.0, f"the 5 m waves overtop the crest: basin volume {v0:.1f} -> at most {most:.1f} m^2"
+    fl.release()

@@ -1,6 +1,5 @@
 """Offscreen rendering: a known scene gives known pixels; animations are readable."""
 import imageio.v2 as imageio
-import numpy as np
 
 from tisim.render.animation import write_animation
 from tisim.render.frames import Frame

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from tisim.case import load_case
-from tisim.diagnostics.waves import goda_suzuki, least_squares_three_gauges, zero_crossing
+from tisim.diagnostics.waves import goda_suzuki, zero_crossing
 from tisim.flume.model import FlumeModel
 from tisim.waves import LinearWave, Stokes5
 

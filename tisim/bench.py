@@ -11,7 +11,6 @@ import os
 import statistics
 import time
 
-import numpy as np
 
 
 def pile_case(nx: int, ny: int, dt: float = 7.0 / 25000.0) -> str:

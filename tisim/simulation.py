@@ -12,14 +12,12 @@
 """
 from __future__ import annotations
 
-import json
 import math
 import sys
 import time as _time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from . import runtime
 from .io.checkpoint import load_checkpoint, save_checkpoint
 from .io.provenance import provenance
 from .io.results import ResultsWriter

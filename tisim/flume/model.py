@@ -17,7 +17,7 @@ from .. import runtime
 from ..grid import Grid
 from . import momentum, pressure, vof
 from .geometry import build_porosity, initial_water
-from .layout import (BOUNDARY_CODES, B_OPEN, B_WALL, P_SOMMERFELD_C, C_CM, C_DAMP, C_F, C_GV, C_LIQ, C_LV, C_P, C_Q, C_SOLID, F_G, F_GVF,
+from .layout import (BOUNDARY_CODES, B_OPEN, B_WALL, P_SOMMERFELD_C, C_CM, C_DAMP, C_F, C_GV, C_LIQ, C_LV, C_P, C_SOLID, F_G, F_GVF,
                      F_L, F_LVF, F_R1, F_R2, F_U, NC, NF, NPAR, P_ALPHA, P_DX, P_DZ, P_G, P_INFLOW_TOP,
                      P_INFLOW_U, P_NU, P_NUT_CS, P_RHO, P_THETA_MIN, P_VOF_TVD, P_X0, P_Z0)
 

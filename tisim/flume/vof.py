@@ -23,7 +23,7 @@ faces at once are clipped the same way; every clipped volume is added up and rep
 """
 import taichi as ti
 
-from .layout import (B_INFLOW, B_OPEN, C_F, C_FNEW, C_GV, C_ORIENT, C_P, C_SOLID, F_FLUX, F_G, F_U, P_DX,
+from .layout import (C_F, C_FNEW, C_GV, C_ORIENT, C_P, C_SOLID, F_FLUX, F_G, F_U, P_DX,
                      P_DZ, P_NU, P_VOF_TVD)
 
 ND = ti.types.ndarray()

@@ -60,10 +60,6 @@ def render_coupled(source, out) -> Path:
         with h5py.File(source, "r") as f:
             return render_coupled(f, out)
     f = source
-    sec = f["section"]
-    x, p0 = sec["x"][...], sec["initial_profile"][...]
-    radius, pos0, walls = sec["radius"][...], sec["initial_pos"][...], sec["walls"][...]
-    D, swl = float(sec.attrs["diameter"]), float(sec.attrs["swl"])
     for k in _stages(f):
         if _states(f, k) is not None and "record" in f[f"stages/{k}"]:
             fig5(f, k, out / f"fig5_stage{k}.png")
@@ -76,8 +72,7 @@ def render_coupled(source, out) -> Path:
 def fig5(f, k, path, zoom=(2.0, 16.0, -4.0, 4.0), view=(-16.0, 27.0, -15.0, 6.0)):
     """Fig. 5: the four quarter periods of stage k's first DEM wave."""
     sec = f["section"]
-    radius, pos0, walls = sec["radius"][...], sec["initial_pos"][...], sec["walls"][...]
-    D = float(sec.attrs["diameter"])
+    radius, walls = sec["radius"][...], sec["walls"][...]
     g = f[f"stages/{k}"]
     rec = g["record"]
     rx, rz, u, w, F, eta = (rec[n][...] for n in ("x", "z", "u", "w", "F", "eta"))

@@ -4,7 +4,6 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import numpy as np
 
 from ..io.results import open_results
 from .animation import write_animation
@@ -50,7 +49,7 @@ def render_results(result, out=None, every: int = 1, quantity: str | None = None
 def _render_flume(res, out: Path, every: int, quantity: str | None) -> Path:
     from ..case import load_case
     from ..flume.geometry import build_porosity
-    from ..flume.output import flume_frame, frame_view
+    from ..flume.output import flume_frame
     from ..grid import Grid
 
     case = load_case(res.case_text)
