@@ -223,7 +223,8 @@ def main(argv=None):
     if cpts:
         xs = [p[1] for p in cpts]
         spread = f"x_e/D after the 7th wave ranges over {min(xs):.2f}…{max(xs):.2f} across these rows (spread {max(xs) - min(xs):.2f} D)."
-        near = {p[2].split(",")[0]: p[1] for p in cpts if "automatic" in p[2] and "as run" not in p[2]}
+        own = cpts[0][2].split(", ", 1)[1].replace(", as run", "")  # the run's own flume
+        near = {p[2].split(",")[0]: p[1] for p in cpts if p[2].split(", ", 1)[1] == own}
         if "T/51356" in near and "T/51400" in near:
             spread += (f"  The re-run at the run's own step T/51356 gives x_e/D = {near['T/51356']:.2f} (the restart is "
                        f"bit-exact), a step 0.09 % smaller (T/51400) gives {near['T/51400']:.2f}: which stones roll out "
