@@ -149,9 +149,10 @@ class StaggeredCoupler:
         return dataclasses.replace(fo, porous=tuple(zones), probes=(gauge,))
 
     def flow_period(self) -> FlowRecord:
-        """Run the flume on the current section from rest until the waves at the gauge are
-        steady, then record one period over ``record_region``; the record (section x) is
-        kept in ``self.record`` and written.  Starts a new stage."""
+        """Run the flume on the current section until the waves at the gauge are steady, then
+        record one period over ``record_region``; the record (section x) is kept in
+        ``self.record`` and written.  Starts a new stage.  The first stage starts from rest;
+        later ones keep the previous stage's water and waves (``steady.warm_start``)."""
         from ..flume.model import FlumeModel, FlumeError
 
         if self.stones is None:
