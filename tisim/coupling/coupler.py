@@ -37,12 +37,13 @@ import h5py
 import numpy as np
 
 from .. import runtime
+from ..flume.options import ProbeOptions
 from ..io.checkpoint import load_checkpoint, save_checkpoint
 from ..io.provenance import provenance
 from ..io.results import ResultsWriter
 from ..options import to_toml
 from .record import FlowRecord
-from .section import bed_level, change_areas, moved_more_than, porous_polygon, profile, x_e
+from .section import bed_level, change_areas, moved_more_than, porous_polygon, profile, swl_crossing, x_e
 
 
 class CouplingError(RuntimeError):
@@ -118,8 +119,6 @@ class StaggeredCoupler:
         return profile(s["pos"][:, 0], s["pos"][:, 1], s["radius"], self.x_grid, floor=self.bed)
 
     def swl_x(self, prof) -> float:
-        from .section import swl_crossing
-
         return swl_crossing(self.x_grid, prof, self.swl)
 
     def x_e(self, prof=None) -> float:
@@ -143,8 +142,6 @@ class StaggeredCoupler:
         pts = porous_polygon(self.x_grid[keep], prof[keep], base)
         poly = tuple((x + self.c.x_toe, z) for x, z in pts)
         zones[k] = dataclasses.replace(zone, polygon=tuple(poly))
-        from ..flume.options import ProbeOptions
-
         gauge = ProbeOptions(name="steadiness gauge", x=self.c.steady.gauge_x + self.c.x_toe)
         return dataclasses.replace(fo, porous=tuple(zones), probes=(gauge,))
 

@@ -99,6 +99,16 @@ def below_profile(pos, radius, profile, rule: str) -> np.ndarray:
     return top <= zp
 
 
+def trim(model, s, log, what: str) -> int:
+    """Remove the stones above ``s.trim_above`` (rule ``s.trim_rule``); the number removed."""
+    st = model.state()
+    keep = below_profile(st["pos"], st["radius"], s.trim_above, s.trim_rule)
+    model.set_stones(st["pos"][keep], st["radius"][keep], fixed=st["fixed"][keep])
+    if log:
+        log(f"{what} {int((~keep).sum())} stones above the target profile; {model.n} remain")
+    return int((~keep).sum())
+
+
 def prepare_section(model, log=None) -> dict:
     """The packing recipe of ``[stones.settle]`` (see the module docstring)."""
     s = model.options.settle
@@ -111,13 +121,8 @@ def prepare_section(model, log=None) -> dict:
     model.set_contact(**packing)  # looser contacts while packing give a denser deposit
     info["first"] = settle(model, s.max_speed, s.max_time, log=log)
     model.set_contact()
-    st = model.state()
     if s.trim_above:
-        keep = below_profile(st["pos"], st["radius"], s.trim_above, s.trim_rule)
-        info["n_removed"] = int((~keep).sum())
-        model.set_stones(st["pos"][keep], st["radius"][keep], fixed=st["fixed"][keep])
-        if log:
-            log(f"trimmed {info['n_removed']} stones above the target profile; {model.n} remain")
+        info["n_removed"] = trim(model, s, log, "trimmed")
     else:
         # zero the velocities left from settling; keep the contact history
         info["n_removed"] = 0
@@ -127,11 +132,7 @@ def prepare_section(model, log=None) -> dict:
         # a free face slumps when the wall goes; trimming the slumped stones again and settling
         # brings the face closer to the target (each pass moves less)
         for k in range(s.trim_passes - 1):
-            st = model.state()
-            keep = below_profile(st["pos"], st["radius"], s.trim_above, s.trim_rule)
-            model.set_stones(st["pos"][keep], st["radius"][keep], fixed=st["fixed"][keep])
-            if log:
-                log(f"trim pass {k + 2}: {int((~keep).sum())} stones above the target profile removed; {model.n} remain")
+            trim(model, s, log, f"trim pass {k + 2}: removed")
             info[f"pass{k + 2}"] = settle(model, s.max_speed, s.max_time, log=log)
     model.time = 0.0
     model.step_count = 0

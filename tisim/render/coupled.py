@@ -36,13 +36,24 @@ def _discs(ax, pos, radius, color, cmap="viridis", clim=(0.0, 1.0)):
     return pc
 
 
+def _water(ax, x, z, u, w, F, eta, z_bottom):
+    """The water of one record sample: the level filled down to ``z_bottom`` and the velocity
+    vectors of every second wet cell (F > 1/2); returns the quiver (for a key)."""
+    ax.fill_between(x, z_bottom, eta, color="#cfe3f3", lw=0)
+    X, Z = np.meshgrid(x, z, indexing="ij")
+    sl = (slice(None, None, 2), slice(None, None, 2))
+    wet = F[sl] > 0.5
+    return ax.quiver(X[sl][wet], Z[sl][wet], u[sl][wet], w[sl][wet], color="tab:blue", scale=80.0, width=0.0016,
+                     zorder=3)
+
+
 def _walls(ax, seg):
     for s in np.asarray(seg).reshape(-1, 4):
         ax.plot([s[0], s[2]], [s[1], s[3]], "k-", lw=1.2)
 
 
 def _stages(f):
-    return sorted((int(k) for k in f["stages"].keys()), key=int) if "stages" in f else []
+    return sorted(int(k) for k in f["stages"].keys()) if "stages" in f else []
 
 
 def _states(f, k):
@@ -80,20 +91,14 @@ def fig5(f, k, path, zoom=(2.0, 16.0, -4.0, 4.0), view=(-16.0, 27.0, -15.0, 6.0)
     wave = st["wave"][...]
     rows = np.nonzero(wave == wave.min())[0]   # the stage's first wave: where the stones move
     fig = _fig(12.8, 2.6 * len(rows) + 0.4)
-    ii = slice(None, None, 2)
-    kk = slice(None, None, 2)
     for r, j in enumerate(rows):
         phase = float(st["time"][j]) % 1.0
         phase = 1.0 if phase < 1e-9 else phase
         jr = int(round(phase * u.shape[0])) % u.shape[0]
         pos, vel = st["pos"][j], st["vel"][j]
         a1 = fig.add_subplot(len(rows), 2, 2 * r + 1)
-        wet = F[jr] > 0.5
-        X, Z = np.meshgrid(rx, rz, indexing="ij")
-        a1.fill_between(rx, view[2], eta[jr], color="#cfe3f3", lw=0)
+        q = _water(a1, rx, rz, u[jr], w[jr], F[jr], eta[jr], view[2])
         a1.add_collection(PatchCollection([Circle(p, q) for p, q in zip(pos, radius)], color="0.55", lw=0))
-        q = a1.quiver(X[ii, kk][wet[ii, kk]], Z[ii, kk][wet[ii, kk]], u[jr][ii, kk][wet[ii, kk]],
-                      w[jr][ii, kk][wet[ii, kk]], color="tab:blue", scale=80.0, width=0.0016)
         if r == 0:
             a1.quiverkey(q, 0.88, 1.06, 5.0, "5 m/s", labelpos="E", fontproperties={"size": 8})
         _walls(a1, walls)
@@ -230,12 +235,7 @@ def coupler_frame(coupler, path, title: str = "", view=(-16.0, 27.0, -15.0, 6.0)
     if rec is not None:
         phase = ((coupler.stones.time - rec.t0) / rec.period) % 1.0
         j = int(round(phase * rec.nt)) % rec.nt
-        ax.fill_between(rec.x, view[2], rec.eta[j], color="#cfe3f3", lw=0)
-        X, Z = np.meshgrid(rec.x, rec.z, indexing="ij")
-        wet = rec.F[j] > 0.5
-        sl = (slice(None, None, 2), slice(None, None, 2))
-        ax.quiver(X[sl][wet[sl]], Z[sl][wet[sl]], rec.u[j][sl][wet[sl]], rec.w[j][sl][wet[sl]], color="tab:blue",
-                  scale=80.0, width=0.0015, zorder=3)
+        _water(ax, rec.x, rec.z, rec.u[j], rec.w[j], rec.F[j], rec.eta[j], view[2])
         title = f"{title}   t/T = {phase:.2f}" if title else f"t/T = {phase:.2f}"
     disp = np.hypot(*(s["pos"] - coupler.pos0).T) / D
     pc = _discs(ax, s["pos"], s["radius"], np.minimum(disp, 3.0), clim=(0.0, 3.0))
