@@ -21,13 +21,15 @@ from typing import Any, Union
 
 import tomli_w
 
+from .errors import InputError
+
 REQUIRED = dataclasses.MISSING
 
 Point = tuple[float, float]
 Polyline = tuple[Point, ...]
 
 
-class CaseError(ValueError):
+class CaseError(InputError):
     """A case file with problems; ``problems`` lists one line per problem."""
 
     def __init__(self, problems: list[str], source: str = "case"):
