@@ -27,10 +27,11 @@ HERE = Path(__file__).resolve().parent
 
 
 def stage1(run: Path, steps_per_period: int | None, waves: int, record_from: Path | None = None) -> dict:
-    from tisim.coupling import FlowRecord, StaggeredCoupler
+    from tisim.coupling import FlowRecord
+    from tisim.simulation import Simulation
 
     with tempfile.TemporaryDirectory() as tmp:
-        c = StaggeredCoupler.restart(run / "checkpoint_stage1.h5", tmp, log=lambda m: None)
+        c = Simulation.restart(run / "checkpoint_stage1.h5", tmp, log=lambda m: None).model
         T = c.period
         if steps_per_period:
             c.stones.dt = T / steps_per_period

@@ -23,7 +23,7 @@ def runout(pos, radius, floor_z=0.0):
 def main(short: bool = False, out: str = "runs/demo_collapse") -> dict:
     tisim.init()
     scene = Scene.from_case("column_collapse", quick=short).build()    # the [quick] table when short
-    summary = Simulation(scene, out).run()
+    summary = Simulation(scene, out, overwrite=True).run()    # a demo may be run again into its folder
     with open_results(summary.result) as res:
         radius = res["stones/radius"][...]
         first = res.row("stones/snapshots", 0)["pos"]

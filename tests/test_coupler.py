@@ -46,12 +46,14 @@ def test_other_coupled_mistakes_are_refused_together():
 def run(tmp_path_factory):
     """The quick case, two stages of one DEM wave each (the second flume stage warm-started)."""
     import tisim
-    from tisim.coupling.coupler import StaggeredCoupler
+    from tisim.scene import Scene
+    from tisim.simulation import Simulation
 
     tisim.init()
     out = tmp_path_factory.mktemp("coupled")
-    c = StaggeredCoupler(load_case("revetment", quick=True, overrides=SHORT), out, log=lambda m: None)
-    summary = c.run()
+    sim = Simulation(Scene(load_case("revetment", quick=True, overrides=SHORT)).build(), out, log=lambda m: None)
+    summary = sim.run().details
+    c = sim.model
     final = c.stones.state()
     yield dict(out=out, summary=summary, final=final, coupler=c)
     c.release()
@@ -110,9 +112,9 @@ def test_the_section_changes_by_erosion_type(run, record_property):
 def test_restart_from_a_checkpoint_gives_the_same_section(run, tmp_path):
     """Stage 2 restarted from its starting checkpoint (record read back from the results, the
     flume's water from the checkpoint) reproduces the uninterrupted run bit for bit."""
-    from tisim.coupling.coupler import StaggeredCoupler
+    from tisim.simulation import Simulation
 
-    c = StaggeredCoupler.restart(run["out"] / "checkpoint_stage2.h5", tmp_path, log=lambda m: None)
+    c = Simulation.restart(run["out"] / "checkpoint_stage2.h5", tmp_path, log=lambda m: None).model
     assert c.stage == 2 and c.wave == 0
     c.dem_wave()
     c.update_section()
@@ -178,11 +180,13 @@ def test_paper_case_full(tmp_path, record_property):
     packing seeds ended at +1.01 to +6.77 D, docs/coupling_seeds.md).  Which stones roll first is
     chaotic, so orderings and balances are asserted over seeds (test_coupled_claims_over_seeds)."""
     import tisim
-    from tisim.coupling.coupler import StaggeredCoupler
+    from tisim.scene import Scene
+    from tisim.simulation import Simulation
 
     tisim.init()
-    c = StaggeredCoupler(load_case("revetment"), tmp_path, log=lambda m: None)
-    s = c.run()
+    sim = Simulation(Scene(load_case("revetment")).build(), tmp_path, log=lambda m: None)
+    s = sim.run().details
+    c = sim.model
     D = s["diameter"]
     record_property("x_e/D per stage", ", ".join(f"{st['section']['x_e'] / D:+.2f}" for st in c.stage_log))
     record_property("eroded, deposited (m2/m)", f"{s['eroded']:.2f}, {s['deposited']:.2f}")

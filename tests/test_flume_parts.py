@@ -113,7 +113,7 @@ def test_flume_restart_reproduces_the_run(tmp_path):
 
 
 def test_porosity_frame_shows_solid_porous_and_clear(tmp_path):
-    from tisim.flume.output import flume_frame
+    from tisim.render.model_frames import flume_frame
 
     o = options(obstacles=[{"polygon": [[0.0, 0.0], [1.0, 0.0], [1.0, 2.0], [0.0, 2.0]]}],
                 porous=[{"polygon": [[2.0, 0.0], [3.0, 0.0], [3.0, 2.0], [2.0, 2.0]], "porosity": 0.4}])

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import copy
+import hashlib
 import json
 from dataclasses import dataclass
 from pathlib import Path
@@ -96,9 +97,19 @@ class Case:
     name: str
     table: dict
     quick: bool = False
+    has_quick: bool = False   # the file has a [quick] table
 
     def resolved_json(self) -> str:
         return json.dumps(to_dict(self.options), sort_keys=True)
+
+    def fingerprint(self) -> str:
+        """16 hex digits of SHA-256 over what the run computes: the resolved model sections
+        (quick overrides applied) and the seed.  Run length, outputs and guards are left out,
+        so that a run may be continued longer or with other outputs, never with other physics."""
+        d = to_dict(self.options)
+        physics = {k: v for k, v in d.items() if k not in ("run", "output", "guards")}
+        physics["seed"] = self.options.run.seed
+        return hashlib.sha256(json.dumps(physics, sort_keys=True).encode()).hexdigest()[:16]
 
 
 def _merge(base: dict, over: dict) -> dict:
@@ -133,7 +144,7 @@ def load_case(source, quick: bool = False, overrides: dict | None = None) -> Cas
     options = parse(CaseOptions, data, "", errors)
     if errors:
         raise CaseError(errors, name)
-    return Case(options=options, text=text, name=name, table=data, quick=quick)
+    return Case(options=options, text=text, name=name, table=data, quick=quick, has_quick=bool(quick_table))
 
 
 def packaged_scenes() -> list[str]:

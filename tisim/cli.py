@@ -4,9 +4,14 @@ from __future__ import annotations
 import argparse
 import shlex
 import sys
-from pathlib import Path
 
 DEFAULT_CASE = "revetment"
+DEFAULT_OUT = "runs/default"
+
+
+BUG_REPORT = ("this is a bug in tisim, not a problem with your input: please report it with the traceback above, "
+              "the case file and the command, as an issue in the project's tracker")
+EXIT_REFUSED, EXIT_RUN_STOPPED = 2, 3
 
 
 def _init(args):
@@ -15,67 +20,86 @@ def _init(args):
     return tisim.init(arch=args.arch, precision=args.precision, threads=args.threads)
 
 
+def _positive_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"got {text!r}; expected a whole number >= 1") from None
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"got {v}; expected a whole number >= 1")
+    return v
+
+
+def _one_line_warnings():
+    """Warnings (wave-theory validity, arch fallback) as one line each, without source lines;
+    the run also keeps them in result.h5 (attribute ``warnings``)."""
+    import warnings
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        print(f"tisim: warning: {message}", file=sys.stderr, flush=True)
+
+    warnings.showwarning = show
+
+
 def cmd_run(args) -> int:
     from .case import load_case
-    from .options import CaseError
+    from .io.folders import claim_output_folder
     from .scene import Scene
-    from .simulation import Simulation, SimulationError
-
-    from .coupling.coupler import CouplingError, StaggeredCoupler
+    from .simulation import Simulation
 
     cmdline = "tisim " + " ".join(shlex.quote(a) for a in sys.argv[1:])
-    try:
-        if args.restart:
-            _init(args)
-            if _is_coupled_checkpoint(args.restart):
-                return _report_coupled(StaggeredCoupler.restart(args.restart, args.out, command_line=cmdline).run(),
-                                       args.out)
-            sim = Simulation.restart(args.restart, args.out, command_line=cmdline)
-        else:
-            source = args.case or DEFAULT_CASE
-            case = load_case(source, quick=args.quick)  # validated before anything is allocated
-            info = _init(args)
-            print(f"[tisim] case {case.name} ({'quick' if args.quick else 'full'}) on {info.arch}, "
-                  f"float{info.precision}; output in {args.out}", file=sys.stderr)
-            if case.options.coupling is not None:
-                return _report_coupled(StaggeredCoupler(case, args.out, command_line=cmdline).run(), args.out)
-            sim = Simulation(Scene(case).build(), args.out, command_line=cmdline)
-        summary = sim.run()
-    except CaseError as exc:
-        print(f"tisim: {exc}", file=sys.stderr)
-        return 2
-    except (SimulationError, CouplingError) as exc:
-        print(f"tisim: run stopped: {exc}", file=sys.stderr)
-        return 3
-    except FileNotFoundError as exc:
-        print(f"tisim: {exc}", file=sys.stderr)
-        return 2
+    if args.restart:
+        case = load_case(args.case, quick=args.quick) if args.case else None
+        if case is not None:
+            _check_quick(case, args)
+        from .io.checkpoint import load_checkpoint
+
+        load_checkpoint(args.restart)  # verified before Taichi starts (refused: one line, nothing changed)
+        info = _init(args)
+        sim = Simulation.restart(args.restart, args.out, case=case, command_line=cmdline)
+        out = sim.out_dir
+        print(f"[tisim] continuing {args.restart} on {info.arch}, float{info.precision}; output in {out}",
+              file=sys.stderr)
+    else:
+        case = load_case(args.case or DEFAULT_CASE, quick=args.quick)  # validated before anything is allocated
+        _check_quick(case, args)
+        out = claim_output_folder(args.out or DEFAULT_OUT, overwrite=args.overwrite)
+        info = _init(args)
+        print(f"[tisim] case {case.name} ({'quick' if args.quick else 'full'}) on {info.arch}, "
+              f"float{info.precision}; output in {out}", file=sys.stderr)
+        sim = Simulation(Scene(case).build(), out, command_line=cmdline, overwrite=args.overwrite)
+    summary = sim.run()
     print(f"result: {summary.result}")
+    if summary.details:
+        _report_coupled(summary.details)
     if summary.animation:
         print(f"animation: {summary.animation}")
+    if summary.status == "interrupted":
+        print(f"tisim: {summary.message}" + (f"; continue with: {summary.continue_command}"
+                                            if summary.continue_command else ""), file=sys.stderr)
+        return 128 + (summary.signal or 2)
+    if summary.status == "stopped":
+        print(f"tisim: {summary.message}; continue with: {summary.continue_command}", file=sys.stderr)
     return 0
 
 
-def _is_coupled_checkpoint(path) -> bool:
-    import json
+def _check_quick(case, args):
+    from .errors import InputError
 
-    import h5py
+    if args.quick and not case.has_quick:
+        raise InputError(f"--quick: {case.name} has no [quick] table, so there is no short version of it; "
+                         "run it without --quick, or add a [quick] table of overrides to the case file")
 
-    with h5py.File(path, "r") as f:
-        return bool(json.loads(f.attrs.get("simulation", "{}")).get("coupler"))
 
-
-def _report_coupled(summary: dict, out) -> int:
+def _report_coupled(summary: dict):
     D = summary["diameter"]
     t = summary["timings"]
-    print(f"result: {Path(out) / 'result.h5'}")
     print(f"stages {summary['stages']}, DEM waves {summary['waves']}: x_e/D after stage 1 "
           f"{summary['x_e_first_stage'] / D:+.2f}, final {summary['x_e_final'] / D:+.2f}; eroded "
           f"{summary['eroded']:.2f} m2/m, deposited {summary['deposited']:.2f} m2/m; {summary['moved']} stones "
           f"moved more than D")
-    print(f"wall time {summary['wall_s']:.0f} s: packing {t['prepare']:.0f} s, flume {t['flume']:.0f} s, "
+    print(f"time: packing {t['prepare']:.0f} s, flume {t['flume']:.0f} s, "
           f"stones {t['stones']:.0f} s, output {t['output']:.0f} s")
-    return 0
 
 
 def cmd_info(args) -> int:
@@ -137,40 +161,71 @@ def cmd_bench(args) -> int:
     return 0
 
 
-def main(argv=None) -> int:
+def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="tisim", description=__doc__)
     p.add_argument("--arch", default="cpu", choices=("cpu", "gpu", "cuda", "vulkan"))
     p.add_argument("--precision", default="64", choices=("64", "32"))
-    p.add_argument("--threads", type=int, default=None, help="CPU threads (default: all)")
+    p.add_argument("--threads", type=_positive_int, default=None, help="CPU threads (default: all)")
     sub = p.add_subparsers(dest="cmd", required=True)
     r = sub.add_parser("run", help="run a case (default: the built-in default case)")
-    r.add_argument("case", nargs="?", help=f"case file or packaged scene name (default: {DEFAULT_CASE})")
-    r.add_argument("--out", default="runs/default", help="output folder (result.h5, frames, animation)")
+    r.add_argument("case", nargs="?", help=f"case file or packaged scene name (default: {DEFAULT_CASE}); with "
+                   "--restart: the case to continue with (its model sections must be the checkpoint's)")
+    r.add_argument("--out", default=None, help=f"output folder (result.h5, frames, animation; default {DEFAULT_OUT}, "
+                   "or the checkpoint's folder with --restart)")
     r.add_argument("--quick", action="store_true", help="apply the case's [quick] overrides (a short run)")
     r.add_argument("--restart", metavar="CHECKPOINT", help="continue from a checkpoint.h5")
+    r.add_argument("--overwrite", action="store_true", help="replace the result already in --out")
     for q in (r,):
         q.add_argument("--arch", default=argparse.SUPPRESS, choices=("cpu", "gpu", "cuda", "vulkan"))
         q.add_argument("--precision", default=argparse.SUPPRESS, choices=("64", "32"))
+        q.add_argument("--threads", type=_positive_int, default=argparse.SUPPRESS, help="CPU threads")
     r.set_defaults(func=cmd_run)
     i = sub.add_parser("info", help="versions, arch and device")
     i.set_defaults(func=cmd_info)
     d = sub.add_parser("render", help="frames and animation again from a result.h5")
     d.add_argument("result")
     d.add_argument("--out", default=None, help="folder (default: beside the result)")
-    d.add_argument("--every", type=int, default=1, help="use every k-th snapshot")
+    d.add_argument("--every", type=_positive_int, default=1, help="use every k-th snapshot")
     d.add_argument("--color", default=None, help="colour quantity (default: the case's)")
     d.set_defaults(func=cmd_render)
     c = sub.add_parser("cases", help="list the packaged case files")
     c.set_defaults(func=cmd_cases)
-    o = sub.add_parser("options", help="print the case-file reference (every key, default, unit)")
+    o = sub.add_parser("options", help="print the case-file reference (every key, default, unit, bounds)")
     o.set_defaults(func=cmd_options)
     b = sub.add_parser("bench", help="quick stone-model throughput (full benchmarks: benchmarks/)")
-    b.add_argument("--n", type=int, nargs="+", default=[2000, 5000])
-    b.add_argument("--steps", type=int, default=500)
-    b.add_argument("--repeats", type=int, default=3)
+    b.add_argument("--n", type=_positive_int, nargs="+", default=[2000, 5000])
+    b.add_argument("--steps", type=_positive_int, default=500)
+    b.add_argument("--repeats", type=_positive_int, default=3)
     b.set_defaults(func=cmd_bench)
-    args = p.parse_args(argv)
-    return args.func(args)
+    return p
+
+
+def main(argv=None) -> int:
+    """Exit status: 0 done (also a run stopped by max_steps or wall_limit), 2 refused input
+    (one line on stderr, nothing in the output folder changed), 3 a run stopped by a guard,
+    128 + signal number when interrupted (130 SIGINT, 143 SIGTERM), 1 an internal error."""
+    from .errors import InputError
+    from .simulation import SimulationError
+
+    args = _parser().parse_args(argv)
+    _one_line_warnings()
+    try:
+        return args.func(args)
+    except InputError as exc:
+        print(f"tisim: {exc}", file=sys.stderr)
+        return EXIT_REFUSED
+    except SimulationError as exc:
+        print(f"tisim: run stopped: {exc}", file=sys.stderr)
+        return EXIT_RUN_STOPPED
+    except KeyboardInterrupt:
+        print("tisim: interrupted", file=sys.stderr)
+        return 130
+    except Exception:  # noqa: BLE001 - an internal error: its traceback, and a request for a report
+        import traceback
+
+        traceback.print_exc()
+        print(f"tisim: {BUG_REPORT}", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

@@ -22,3 +22,9 @@ class InputFileError(InputError):
         self.path = str(path)
         self.problem = problem
         super().__init__(f"{path}: {problem}")
+
+
+class RunInterrupted(Exception):
+    """Raised inside a model's phase when the run was asked to stop (SIGINT / SIGTERM); the
+    message says where.  The simulation catches it, keeps the last checkpoint and marks the
+    result ``interrupted``."""

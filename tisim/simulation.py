@@ -1,28 +1,49 @@
-"""Simulation: the run loop.
+"""Simulation: the one run loop, for every case.
 
-* Clock in float64 on the host; the step is shortened so that every time-based output lands
-  exactly on its time.
-* Schedules: state snapshots and frames every Δt of simulated time, diagnostics and guards
-  every N steps, checkpoints every Δt simulated and every Δt of wall time.
-* Stops at ``run.end_time``, ``run.max_steps`` or ``run.wall_limit``.
-* Kernel compilation (warm-up) is timed apart from the run.
-* Guards (NaN/Inf, overlap, runaway speed, stone out of the domain) stop the run with a message
-  saying where and when; the results file then keeps everything written so far, with
-  status "failed" and the message, and the last state is saved.
+It drives the primary model of a :class:`~tisim.scene.Scene` through one small protocol:
+
+* a *time-stepped* model (the flume, the stones): ``time``, ``step_count``, ``dt``,
+  ``variable_dt``, ``step(dt)``, ``advance(n)``, ``warmup()``, ``check(guards)``,
+  ``diagnostics()``, ``describe()``, ``state_dict()`` / ``load_state_dict()``;
+* a *phased* model (``phased = True``: the staggered coupler): ``next_phase()`` names the next
+  phase (None: done), ``run_phase(name)`` runs it; ``write_static(writer)``, ``summary()``.
+
+What lives here once, for both:
+
+* clock in float64 on the host; the step is shortened so that every time-based output lands
+  exactly on its time; kernel compilation (warm-up) timed apart from the run;
+* output writers with their schedules (:mod:`tisim.writers`), the results file and its status;
+* stop criteria: ``run.end_time`` (or the last phase), ``run.max_steps``, ``run.wall_limit``,
+  SIGINT / SIGTERM (the current step is finished, a checkpoint written, the result marked
+  ``interrupted`` with the command that continues it);
+* guards (NaN/Inf, overlap, runaway speed, stone out of the domain) that stop the run with a
+  message saying where and when; the results file keeps every row written so far, with
+  status ``failed`` and the message;
+* checkpoints (verified on load) and :meth:`Simulation.restart`, which refuses a checkpoint of
+  another case; a result folder belongs to one run of one case (``overwrite`` to replace it).
+
+Status of ``result.h5``: ``running``, ``finished`` (end reached), ``stopped`` (``max_steps`` or
+``wall_limit``), ``interrupted`` (a signal), ``failed`` (a guard or an error).
 """
 from __future__ import annotations
 
 import math
+import shutil
+import signal
 import sys
+import threading
 import time as _time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from .errors import InputError, RunInterrupted
 from .io.checkpoint import load_checkpoint, save_checkpoint
+from .io.folders import check_writable, claim_output_folder, clear_previous_run, result_fingerprint
 from .io.provenance import provenance
 from .io.results import ResultsWriter
+from .options import to_toml
 from .scene import Scene
-from .schedule import EverySteps, EveryTime, EveryWall
+from .writers import default_writers
 
 
 class SimulationError(RuntimeError):
@@ -31,6 +52,9 @@ class SimulationError(RuntimeError):
 
 @dataclass
 class RunSummary:
+    """What a run did.  ``status``: finished | stopped | interrupted | failed; ``details``: the
+    model's own summary (a coupled run's stages, x_e, timings)."""
+
     status: str
     time: float
     steps: int
@@ -42,6 +66,9 @@ class RunSummary:
     frames: list = field(default_factory=list)
     animation: Path | None = None
     message: str = ""
+    signal: int | None = None
+    details: dict = field(default_factory=dict)
+    continue_command: str = ""
 
     def throughput(self, n_items: int) -> float:
         """Item-steps per second of the run phase (e.g. stone-steps/s)."""
@@ -73,8 +100,6 @@ class _Progress:
         if self.mode == "bar":
             self.bar.update(t - self.shown)
             self.shown = t
-            if extra:
-                self.bar.set_postfix_str(extra, refresh=False)
         elif self.mode == "log":
             now = _time.perf_counter()
             if now - self.last >= self.interval:
@@ -90,56 +115,79 @@ class _Progress:
             self.bar.close()
 
 
+class _StopOnSignal:
+    """SIGINT / SIGTERM set a flag that the loop reads after each step; a second signal stops
+    at once (KeyboardInterrupt).  Installed only in the main thread; restored on exit."""
+
+    SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+    def __init__(self, log):
+        self.log = log
+        self.received: int | None = None
+        self.previous = {}
+
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread():
+            for s in self.SIGNALS:
+                self.previous[s] = signal.signal(s, self._handle)
+        return self
+
+    def _handle(self, signum, frame):
+        if self.received is not None:
+            raise KeyboardInterrupt(f"second signal {signal.Signals(signum).name}")
+        self.received = signum
+        self.log(f"{signal.Signals(signum).name} received: finishing the current step, then a checkpoint "
+                 "(send it again to stop at once, without one)")
+
+    def __exit__(self, *exc):
+        for s, h in self.previous.items():
+            signal.signal(s, h)
+        return False
+
+
 class Simulation:
     """Runs a :class:`~tisim.scene.Scene` and writes its results.
 
     Parameters
     ----------
     scene : Scene (built, or it is built here)
-    out_dir : folder for ``result.h5``, ``frames/``, ``checkpoint.h5`` (None: write nothing)
+    out_dir : folder for ``result.h5``, ``frames/``, ``checkpoint.h5`` (None: write nothing).
+        A folder that already holds a result is refused (:class:`~tisim.errors.InputError`)
+        unless ``overwrite=True``, which removes that run's files when the new one starts.
     log : callable taking one message string (default: stderr with a ``[tisim]`` prefix)
     command_line : recorded in the provenance (default ``sys.argv``)
 
-    ``run()`` runs to the end; ``step()`` advances one step for interactive use.
+    ``run()`` runs to the end; ``step()`` advances one step (one phase of a coupled case) for
+    interactive use; ``run()`` after some ``step()`` calls goes on from there.
     """
 
-    def __init__(self, scene: Scene, out_dir=None, *, log=None, command_line: str | None = None):
+    def __init__(self, scene: Scene, out_dir=None, *, log=None, command_line: str | None = None,
+                 overwrite: bool = False, _restart: bool = False):
+        self.out_dir = Path(out_dir) if out_dir is not None else None
+        if self.out_dir is not None and not _restart:
+            claim_output_folder(self.out_dir, overwrite=overwrite)
+        self.overwrite = overwrite
         self.scene = scene
         self.case = scene.case
         self.options = scene.options
-        self.out_dir = Path(out_dir) if out_dir is not None else None
         self.log = log or _default_log
         self.command_line = command_line
         if not scene.models:
             scene.build()
         self.model = scene.primary
+        self.phased = bool(getattr(self.model, "phased", False))
+        if self.phased:
+            self.model.log = self.log
+        self._restarted = _restart
         self._prepared = False
-        self._restarted = False
-        self.writer: ResultsWriter | None = None
-        self.frames: list[Path] = []
-        self.frame_index = 0
-        self.wall_compile = 0.0
-        self.wall_prepare = 0.0
-        self.wall_run = 0.0
-        self._initial_pos = None
-        self._view = None
-        self._view_restart = None
         self._started = False
-        self._last_diag = -1
-        self._last_snap = -1
-        o = self.options.output
-        self.sched = {
-            "snapshot": EveryTime(o.state_every) if o.state_every > 0 else None,
-            "frame": EveryTime(o.frames_every) if o.frames_every > 0 else None,
-            "checkpoint": EveryTime(o.checkpoint_every) if o.checkpoint_every > 0 else None,
-            "checkpoint_wall": EveryWall(o.checkpoint_wall_every) if o.checkpoint_wall_every > 0 else None,
-            "diagnostics": EverySteps(o.diagnostics_every),
-            "guards": EverySteps(self.options.guards.check_every),
-            "probes": None,
-        }
-        every = getattr(getattr(self.model, "options", None), "probe_every", 0.0)
-        if every and every > 0:
-            self.sched["probes"] = EveryTime(every)
+        self.writer: ResultsWriter | None = None
+        self.wall_compile = self.wall_prepare = self.wall_run = 0.0
+        self.initial_reference = None
+        self.writers = {} if self.phased else default_writers(self)
+        self._t_end = self.options.run.end_time
+        self._stopper = None
+        self._wall0 = _time.perf_counter()
 
     # ------------------------------------------------------------------ properties
     @property
@@ -151,6 +199,11 @@ class Simulation:
         return self.model.step_count
 
     @property
+    def frames(self) -> list:
+        fw = self.writers.get("frames")
+        return list(fw.frames) if fw is not None else []
+
+    @property
     def result_path(self) -> Path | None:
         return None if self.out_dir is None else self.out_dir / "result.h5"
 
@@ -158,18 +211,12 @@ class Simulation:
     def checkpoint_path(self) -> Path | None:
         return None if self.out_dir is None else self.out_dir / "checkpoint.h5"
 
+    def continue_command(self) -> str:
+        return "" if self.checkpoint_path is None else f"tisim run --restart {self.checkpoint_path}"
+
     # ------------------------------------------------------------------ set-up
-    def _adapter(self):
-        from .flume.model import FlumeModel
-
-        if isinstance(self.model, FlumeModel):
-            from .flume import output
-        else:
-            from .dem import output
-        return output
-
     def prepare(self):
-        """Gravity deposition and the checks made before t = 0 (idempotent)."""
+        """Gravity deposition (stones; the coupled section) and the checks made before t = 0."""
         if self._prepared:
             return
         t0 = _time.perf_counter()
@@ -180,100 +227,103 @@ class Simulation:
             if problems:
                 raise SimulationError("; ".join(problems))
         self.wall_prepare = _time.perf_counter() - t0
-        previous = self.result_path if (self._restarted and self.result_path is not None
-                                        and self.result_path.exists()) else None
-        self._initial_pos = self._adapter().initial_reference(self.model, previous)
-        self._view = self._view_restart or self._adapter().frame_view(self.model, self.options.output)
+        if not self.phased:
+            previous = self.result_path if (self._restarted and self.result_path is not None
+                                            and self.result_path.exists()) else None
+            from .io.results import open_results
+
+            if self.model.kind == "stones" and previous is not None:
+                with open_results(previous) as res:
+                    if "stones/initial_pos" in res:
+                        self.initial_reference = res["stones/initial_pos"][...]
+            if self.initial_reference is None and self.model.kind == "stones":
+                self.initial_reference = self.model.state()["pos"]
         self._prepared = True
 
     def _open_writer(self):
         if self.out_dir is None or self.writer is not None:
             return
         self.out_dir.mkdir(parents=True, exist_ok=True)
-        ad = self._adapter()
         if self._restarted and self.result_path.exists():
             self.writer = ResultsWriter(self.result_path, mode="a")
-            self.writer.truncate_after(self.time)
-            self.writer.set_attrs("/", status="running")
+            if self.phased:
+                self.model.truncate_results(self.writer)
+            else:
+                self.writer.truncate_after(self.time)
+            self.writer.set_attrs("/", status="running", message="")
             self.writer.set_attrs("restarts", **{f"at_{self.steps}": self.time})
         else:
+            if self.overwrite:
+                clear_previous_run(self.out_dir)
             self.writer = ResultsWriter(self.result_path, mode="w")
             self.writer.set_attrs("provenance", **provenance(self.case, self.command_line))
-            self.writer.set_attrs("/", time_units="s", length_units="m",
+            self.writer.set_attrs("/", time_units="s", length_units="m", kind=self.model.kind,
+                                  name=self.options.run.name, case_fingerprint=self.case.fingerprint(),
                                   coordinates="x horizontal toward the shore, z up from SWL; per metre width")
-            ad.write_static(self.writer, self.model)
-            if hasattr(ad, "static_frames"):
-                ad.static_frames(self.out_dir, self.model, self.options.output, self.options.run.name)
+            if self.phased:
+                self.model.write_static(self.writer)
+            else:
+                from .writers import _adapter
 
-    # ------------------------------------------------------------------ stepping
+                _adapter(self.model).write_static(self.writer, self.model)
+                if self.writers["frames"].schedules:
+                    from .render.model_frames import static_frames
+
+                    static_frames(self.out_dir, self.model, self.options.output, self.options.run.name)
+        if self.phased:
+            self.model.writer = self.writer
+
     def _warmup(self):
         """Compile the kernels before the timed run (a zero-length step changes no state)."""
         t0 = _time.perf_counter()
-        self.model.warmup()
+        if not self.phased:
+            self.model.warmup()
         self.wall_compile = _time.perf_counter() - t0
 
+    # ------------------------------------------------------------------ outputs
     def _fire(self, force_all: bool = False, final: bool = False):
-        """Run the outputs due now."""
-        ad = self._adapter()
+        """Run the writers due now (all of them with ``force_all``, except checkpoints)."""
         t, n = self.time, self.steps
-        probes = getattr(self.model, "probes", None)
-        if probes is not None and probes.n:
-            sch = self.sched["probes"]
-            if sch is None:  # every step
-                if n != getattr(self, "_last_probe", -1):
-                    probes.sample(self.model)
-                    self._last_probe = n
-            else:
-                # the steps do not land on probe times: the values at each probe time passed
-                # since the last step are interpolated linearly in time (uniform records)
-                now = (t, probes.read(self.model))
-                tol = 1e-9 * max(1.0, abs(t)) + 1e-12
-                times = []
-                while sch.next_time() <= t + tol:
-                    times.append(sch.next_time())
-                    sch.k += 1
-                probes.record_between(getattr(self, "_probe_prev", None), now, times)
-                self._probe_prev = now
-            if force_all or len(probes.buffer) >= 500:
-                probes.flush(self.writer)
         wall = _time.perf_counter() - self._wall0
-        s = self.sched
+        w = self.writers
+        if "probes" in w:
+            w["probes"].write(self, final=force_all)
         diag = None
-        if force_all or s["guards"].due(t, n, wall):
+        if force_all or self._guards.due(t, n, wall):
             diag = self.model.check(self.options.guards)
-        if self.writer is not None and (s["diagnostics"].due(t, n, wall) or force_all) and n != self._last_diag:
-            diag = diag or self.model.diagnostics()
-            ad.write_diagnostics(self.writer, self.model, diag)
-            self._last_diag = n
-        snap = s["snapshot"]
-        if self.writer is not None and ((snap and snap.due(t, n, wall)) or force_all) and n != self._last_snap:
-            ad.write_snapshot(self.writer, self.model)
-            self._last_snap = n
-        fr = s["frame"]
-        if self.out_dir is not None and fr and (fr.due(t, n, wall) or (final and not self.frames)):
-            path = self.out_dir / "frames" / f"frame_{self.frame_index:05d}.png"
-            ad.render_frame(path, self.model, self.options.output, self._view, self._initial_pos,
-                            title=self.options.run.name)
-            self.frames.append(path)
-            self.frame_index += 1
-        if self.out_dir is not None:
-            ck, ckw = s["checkpoint"], s["checkpoint_wall"]
-            due_sim = bool(ck is not None and ck.due(t, n, wall))
-            due_wall = bool(ckw is not None and ckw.due(t, n, wall))
-            if (due_sim or due_wall) and not force_all:
-                self.checkpoint()
+        if w["diagnostics"].due(t, n, wall) or force_all:
+            w["diagnostics"].write(self, diagnostics=diag)
+        if w["snapshots"].due(t, n, wall) or force_all:
+            w["snapshots"].write(self)
+        fr = w["frames"]
+        if fr.due(t, n, wall) or (final and fr.schedules and not fr.frames):
+            fr.write(self)
+        if w["checkpoints"].due(t, n, wall) and not force_all:
+            w["checkpoints"].write(self)
         return diag
 
     def _next_event(self, t_end: float) -> float:
-        # probes are interpolated between steps (see _fire), so they do not shorten the step
-        times = [s.next_time() for k, s in self.sched.items() if s is not None and k != "probes"]
-        return min([t_end] + times)
+        return min([t_end] + [wr.next_time() for wr in self.writers.values()])
 
+    # ------------------------------------------------------------------ stepping
     def step(self):
-        """One step of the primary model (shortened to land on the next output time), then the outputs due."""
+        """One step of the primary model (shortened to land on the next output time), then the
+        outputs due; for a coupled case, one phase.  Returns the phase's name (coupled) or None."""
         if not self._started:
             self.start()
+        if self.phased:
+            return self._run_phase()
         self._advance(max_steps=1)
+        return None
+
+    def _run_phase(self):
+        name = self.model.next_phase()
+        if name is None:
+            return None
+        self.model.run_phase(name)
+        if self.out_dir is not None:
+            self.checkpoint(copy_as=self.model.checkpoint_copy_name(name))
+        return name
 
     def _advance(self, max_steps: int = 5000):
         """Up to ``max_steps`` steps, stopping at the next output event; then fire what is due."""
@@ -290,13 +340,11 @@ class Simulation:
             self._fire()
             return
         n = int(math.floor((t_evt - t) / dt * (1.0 + 1e-12)))
-        for s in self.sched.values():
-            if isinstance(s, EverySteps):
-                n = min(n, s.every - self.steps % s.every)
+        n = min([n, max_steps, self._guards.every - self.steps % self._guards.every]
+                + [wr.steps_to_next(self.steps) for wr in self.writers.values()])
         r = self.options.run
         if r.max_steps:
             n = min(n, r.max_steps - self.steps)
-        n = min(n, max_steps)
         if n >= 1:
             self.model.advance(n)
         elif t_evt - t > 1e-12 * dt:
@@ -305,92 +353,168 @@ class Simulation:
 
     def start(self, end_time: float | None = None):
         """Prepare, open the results file, compile, write the t = 0 outputs (called by ``run``)."""
-        self._t_end = self.options.run.end_time if end_time is None else float(end_time)
+        if end_time is not None:
+            self._t_end = float(end_time)
         if self._started:
             return
-        self._started = True
+        from .schedule import EverySteps
+
+        self._guards = EverySteps(self.options.guards.check_every)
+        self._t_begin = _time.perf_counter()
         self.prepare()
         self._open_writer()
         self._warmup()
         self._wall0 = _time.perf_counter()
-        if not self._restarted:
+        self._started = True
+        if self.phased:
+            if self.out_dir is not None and not self._restarted:
+                self.checkpoint()   # the packed section: a restart need not pack again
+        elif not self._restarted:
             self._fire(force_all=True)
 
-    def run(self, end_time: float | None = None) -> RunSummary:
-        """Run to ``end_time`` (default ``run.end_time``); returns a :class:`RunSummary`."""
+    def _done(self) -> bool:
+        if self.phased:
+            return self.model.next_phase() is None
+        return self.time >= self._t_end - 1e-9 * max(1.0, self._t_end)
+
+    def _stop_reason(self, t_run0: float) -> tuple[str, str] | None:
+        """Why the loop stops now: (status, message), or None to go on."""
         r = self.options.run
-        status, message = "finished", ""
-        try:
-            self.start(end_time)
-            self.log(f"{self.options.run.name}: {self._describe()}; compile/warm-up {self.wall_compile:.2f} s"
-                     + (f", preparation {self.wall_prepare:.1f} s" if self.wall_prepare > 0.05 else ""))
-            prog = _Progress(r.progress, self.time, self._t_end, r.progress_interval, self.log)
-            t_run0 = _time.perf_counter()
+        if self._stopper is not None and self._stopper.received is not None:
+            name = signal.Signals(self._stopper.received).name
+            return "interrupted", f"interrupted by {name} at t = {self.time:.6g} s (step {self.steps})"
+        if self._done():
+            return "finished", ""
+        if r.max_steps and not self.phased and self.steps >= r.max_steps:
+            return "stopped", f"stopped at run.max_steps = {r.max_steps} (t = {self.time:.6g} s)"
+        if r.wall_limit and _time.perf_counter() - t_run0 >= r.wall_limit:
+            return "stopped", f"stopped at run.wall_limit = {r.wall_limit:g} s of wall time (t = {self.time:.6g} s)"
+        return None
+
+    def run(self, end_time: float | None = None) -> RunSummary:
+        """Run to ``end_time`` (default ``run.end_time``; a coupled case: its last phase).
+
+        Returns a :class:`RunSummary`; raises :class:`SimulationError` when a guard stops the
+        run (the results keep what was written, marked ``failed``).  SIGINT / SIGTERM end it
+        with status ``interrupted`` and a checkpoint to continue from (not an exception)."""
+        r = self.options.run
+        status, message = "running", ""
+        self.wall_run = 0.0
+        with _StopOnSignal(self.log) as stopper:
+            self._stopper = stopper
+            if self.phased:
+                self.model.should_stop = lambda: stopper.received is not None
             try:
-                while True:
-                    if self.time >= self._t_end - 1e-9 * max(1.0, self._t_end):
-                        break
-                    if r.max_steps and self.steps >= r.max_steps:
-                        message = f"stopped at run.max_steps = {r.max_steps}"
-                        break
-                    wall = _time.perf_counter() - t_run0
-                    if r.wall_limit and wall >= r.wall_limit:
-                        message = f"stopped at run.wall_limit = {r.wall_limit:g} s of wall time"
-                        break
-                    self._advance()
-                    prog.update(self.time, self.steps)
-            finally:
-                self.wall_run = _time.perf_counter() - t_run0
-                prog.close()
-            self._fire(force_all=True, final=True)
-            self.checkpoint()
-        except Exception as exc:  # noqa: BLE001 - every failure is recorded, then re-raised
-            status, message = "failed", str(exc)
-            self._record_failure(exc)
-            if isinstance(exc, (SimulationError,)):
+                self.start(end_time)
+                self.log(f"{r.name}: {self.model.describe()}; compile/warm-up {self.wall_compile:.2f} s"
+                         + (f", preparation {self.wall_prepare:.1f} s" if self.wall_prepare > 0.05 else ""))
+                prog = None if self.phased else _Progress(r.progress, self.time, self._t_end,
+                                                          r.progress_interval, self.log)
+                t_run0 = _time.perf_counter()
+                try:
+                    while True:
+                        reason = self._stop_reason(t_run0)
+                        if reason is not None:
+                            status, message = reason
+                            break
+                        if self.phased:
+                            self._run_phase()
+                        else:
+                            self._advance()
+                            prog.update(self.time, self.steps)
+                finally:
+                    self.wall_run = _time.perf_counter() - t_run0
+                    if prog is not None:
+                        prog.close()
+                if not self.phased:
+                    self._fire(force_all=True, final=True)
+                    self.checkpoint()
+            except RunInterrupted as exc:  # a phased model stopped inside a phase: the last phase's checkpoint stands
+                status, message = "interrupted", (f"interrupted by {signal.Signals(self._stopper.received).name} "
+                                                  f"{exc}; the checkpoint of the last phase continues it")
+            except KeyboardInterrupt as exc:
+                status, message = "interrupted", (f"stopped at once ({exc or 'KeyboardInterrupt'}) at t = "
+                                                  f"{self.time:.6g} s; no checkpoint written for this point")
+                self._record_failure()
+            except Exception as exc:  # noqa: BLE001 - every failure is recorded, then re-raised
+                status, message = "failed", str(exc)
+                self._record_failure()
+                self._finish(status, message)
+                from .dem.model import StoneError
+                from .flume.model import FlumeError
+                from .coupling.coupler import CouplingError
+
+                if isinstance(exc, (StoneError, FlumeError, CouplingError)):
+                    raise SimulationError(message) from exc
                 raise
-            from .dem.model import StoneError
-            from .flume.model import FlumeError
+            finally:
+                self._stopper = None
+        summary = self._finish(status, message, stopper.received)
+        self.log(f"{status} at t = {self.time:.6g} s after {self.steps} {'phases' if self.phased else 'steps'}: "
+                 f"run {self.wall_run:.2f} s wall, compile {self.wall_compile:.2f} s"
+                 + (f" ({message})" if message else "")
+                 + (f"; continue with: {summary.continue_command}" if status in ("interrupted", "stopped")
+                    and summary.continue_command else ""))
+        return summary
 
-            if isinstance(exc, (StoneError, FlumeError)):
-                raise SimulationError(message) from exc
-            raise
-        finally:
-            anim = self._finish(status, message)
-        self.log(f"{status} at t = {self.time:.6g} s after {self.steps} steps: run {self.wall_run:.2f} s wall, "
-                 f"compile {self.wall_compile:.2f} s" + (f" ({message})" if message else ""))
-        return RunSummary(status, self.time, self.steps, self.wall_run, self.wall_compile, self.wall_prepare,
-                          self.out_dir, self.result_path, list(self.frames), anim, message)
-
-    def _describe(self) -> str:
-        return self.model.describe()
-
-    def _record_failure(self, exc):
-        if self.writer is None:
+    def _record_failure(self):
+        """Keep the last state in the results (a failed or hard-stopped run)."""
+        if self.writer is None or self.phased:
             return
         try:
-            probes = getattr(self.model, "probes", None)
-            if probes is not None:
-                probes.flush(self.writer)
-            self._adapter().write_snapshot(self.writer, self.model)
+            if "probes" in self.writers:
+                self.writers["probes"].flush(self)
+            self.writers["snapshots"].write(self)
             self.writer.set_attrs("/", failed_time=self.time, failed_step=self.steps)
         except Exception:  # noqa: BLE001 - a broken state must not hide the original error
             pass
 
-    def _finish(self, status, message):
+    def _model_warnings(self) -> list[str]:
+        out = []
+        for m in self.scene.models.values():
+            out.extend(getattr(m, "warnings", []) or [])
+        return list(dict.fromkeys(out))
+
+    def _finish(self, status, message, signum=None) -> RunSummary:
+        """Close the results with the status; draw the figures and the animation (a figure that
+        fails is logged and leaves the results intact)."""
         anim = None
+        details = self.model.summary() if (self.phased and status != "failed") else {}
+        if details:
+            details["wall_s"] = _time.perf_counter() - self._t_begin
+        if self.phased and status == "finished":
+            self.model.end_run()
+        command = self.continue_command() if status in ("interrupted", "stopped") else ""
+        if command and self.phased and not (self.checkpoint_path and self.checkpoint_path.exists()):
+            command, message = "", message + "; no checkpoint yet (stopped before the first phase ended): run again"
         if self.writer is not None:
             self.writer.set_attrs("run", steps=self.steps, time=self.time, wall_run=self.wall_run,
                                   wall_compile=self.wall_compile, wall_prepare=self.wall_prepare,
                                   frames=len(self.frames))
+            self.writer.set_attrs("/", time_reached=self.time, continue_command=command,
+                                  warnings=self._model_warnings())
+            if details:
+                self.writer.set_attrs("summary", **details)
             self.writer.close(status, message)
             self.writer = None
-        ad = self._adapter()
-        if self.out_dir is not None and self.result_path.exists() and hasattr(ad, "final_outputs"):
+            if self.phased:
+                self.model.writer = None
+        if self.out_dir is not None and self.result_path.exists():
+            t0 = _time.perf_counter()
+            from .render.model_frames import final_outputs
+
             try:
-                ad.final_outputs(self.out_dir, self.result_path, self.options.run.name)
+                final_outputs(self.model.kind, self.out_dir, self.result_path, self.options.run.name)
             except Exception as exc:  # noqa: BLE001 - a plot must not lose the run
-                self.log(f"plots not written: {exc}")
+                self.log(f"figures not written: {exc}")
+            if details:
+                details["timings"]["output"] += _time.perf_counter() - t0
+                import json
+
+                import h5py
+
+                with h5py.File(self.result_path, "a") as f:
+                    f["summary"].attrs["timings"] = json.dumps(details["timings"])
         kind = self.options.output.animation
         if self.out_dir is not None and kind != "none" and len(self.frames) > 1:
             from .render.animation import write_animation
@@ -399,43 +523,67 @@ class Simulation:
                 anim = write_animation(self.frames, self.out_dir / f"animation.{kind}")
             except Exception as exc:  # noqa: BLE001 - an encoder problem must not lose the run
                 self.log(f"animation not written: {exc}")
-        return anim
+        return RunSummary(status, self.time, self.steps, self.wall_run, self.wall_compile, self.wall_prepare,
+                          self.out_dir, self.result_path, self.frames, anim, message, signum, details, command)
 
     # ------------------------------------------------------------------ checkpoint
     def _sim_state(self) -> dict:
-        return dict(frame_index=self.frame_index, quick=self.case.quick, case_name=self.case.name,
-                    view=list(self._view) if self._view is not None else None,
-                    schedules={k: (v.state() if v is not None else None) for k, v in self.sched.items()},
-                    last_snapshot_step=self._last_snap, last_diagnostics_step=self._last_diag,
-                    frames=[str(p) for p in self.frames])
+        return dict(kind=self.model.kind, fingerprint=self.case.fingerprint(), case_name=self.case.name,
+                    writers={k: w.state() for k, w in self.writers.items()})
 
-    def checkpoint(self, path=None) -> Path | None:
-        """Save the full state (models, clock, RNG, schedules) for :meth:`restart`."""
+    def checkpoint(self, path=None, copy_as: str | None = None) -> Path | None:
+        """Save the full state (models, clock, RNG, writers' schedules) for :meth:`restart`;
+        ``copy_as``: also keep a copy under that name beside it."""
         path = path or self.checkpoint_path
         if path is None:
             return None
-        models = {name: m.state_dict() for name, m in self.scene.models.items()}
-        return save_checkpoint(path, models, self._sim_state(), self.case.text)
+        models, own = self.scene.state_dicts()
+        state = self._sim_state()
+        state["model"] = own
+        # the resolved options (quick and overrides applied), so that a restart runs the same case
+        path = save_checkpoint(path, models, state, to_toml(self.options))
+        if copy_as:
+            shutil.copyfile(path, Path(path).with_name(copy_as))
+        return path
 
     @classmethod
-    def restart(cls, checkpoint, out_dir=None, *, log=None, command_line=None) -> "Simulation":
-        """Continue a run from a checkpoint; results are appended to ``out_dir/result.h5`` if present."""
+    def restart(cls, checkpoint, out_dir=None, *, case=None, log=None, command_line=None) -> "Simulation":
+        """Continue a run from a checkpoint (verified first).
+
+        ``out_dir`` (default: the checkpoint's folder) receives the continued results: its
+        ``result.h5`` is appended to, and must belong to the same case; an empty folder gets a
+        copy of the result beside the checkpoint.  ``case`` (a :class:`~tisim.case.Case`,
+        optional) replaces the checkpoint's run and output settings (e.g. a later
+        ``run.end_time``); its model sections and seed must be the checkpoint's
+        (:meth:`~tisim.case.Case.fingerprint`), else :class:`~tisim.errors.InputError`."""
+        from .case import load_case
+
+        checkpoint = Path(checkpoint)
         ck = load_checkpoint(checkpoint)
         st = ck["simulation"]
-        scene = Scene.from_case(ck["case_text"], quick=st.get("quick", False))
-        scene.build(place=False)
-        for name, model in scene.models.items():
-            model.load_state_dict(ck["models"][name])
-        sim = cls(scene, out_dir, log=log, command_line=command_line)
-        sim._restarted = True
-        for k, v in st["schedules"].items():
-            if v is not None and sim.sched.get(k) is not None:
-                sim.sched[k].load(v)
-        sim.frame_index = st["frame_index"]
-        sim._last_snap = st.get("last_snapshot_step", -1)
-        sim._last_diag = st.get("last_diagnostics_step", -1)
-        sim._view_restart = tuple(st["view"]) if st.get("view") else None
-        sim.frames = [Path(p) for p in st.get("frames", []) if Path(p).exists()]
-        if sim.sched.get("checkpoint_wall") is not None:
-            sim.sched["checkpoint_wall"].last = 0.0
+        fp = st.get("fingerprint")
+        if fp is None or "writers" not in st:
+            raise InputError(f"--restart {checkpoint}: written by an older tisim (no case fingerprint); rerun the case")
+        saved = load_case(ck["case_text"])
+        if case is not None and case.fingerprint() != fp:
+            raise InputError(f"--restart {checkpoint}: the checkpoint is of case {st.get('case_name', '?')} "
+                             f"(fingerprint {fp}); {case.name} computes something else (fingerprint "
+                             f"{case.fingerprint()}: its model sections or seed differ)")
+        case = case or saved
+        out_dir = Path(out_dir) if out_dir is not None else checkpoint.parent
+        check_writable(out_dir)
+        result, source = out_dir / "result.h5", checkpoint.parent / "result.h5"
+        if result.exists():
+            rfp = result_fingerprint(result)
+            if rfp != fp:
+                raise InputError(f"--out {out_dir}: its result.h5 belongs to another run (case fingerprint {rfp}), "
+                                 f"not to the checkpoint's ({fp}); continue into the checkpoint's folder or an empty one")
+        elif source.exists() and result_fingerprint(source) == fp:
+            shutil.copyfile(source, result)
+        scene = Scene(case).build(place=False)
+        scene.load_state_dicts(ck["models"], st.get("model"), result if result.exists() else None)
+        sim = cls(scene, out_dir, log=log, command_line=command_line, _restart=True)
+        for k, v in st["writers"].items():
+            if k in sim.writers:
+                sim.writers[k].load(v)
         return sim

@@ -1,12 +1,17 @@
-"""The paper's staggered coupling (Araki et al., paper.md "Procedure"), one callable step at a time.
+"""The paper's staggered coupling (Araki et al., paper.md "Procedure"): a model with phases.
 
-    c = StaggeredCoupler(load_case("revetment"), "runs/revetment")
+    sim = Simulation(Scene(load_case("revetment")).build(), "runs/revetment")
+    sim.run()              # every phase, results, checkpoints, figures (the one run loop)
+
+or one phase at a time, with or without a Simulation around it:
+
+    c = StaggeredCoupler(load_case("revetment"))
     c.prepare()            # stones packed by gravity; the initial section
     c.flow_period()        # flume on the current section until steady; one period recorded
     while not c.waves_settled():
         c.dem_wave()       # the record applied to the stones for one period; x_e
     c.update_section()     # the stones' profile -> the porous zone of the next flume run
-    ...                    # or c.run() for the whole loop (stages until the section stands)
+    ...                    # c.next_phase() names what comes next (None: the section stands)
 
 Between calls the state is readable: ``c.stones.state()``, ``c.record``, ``c.profile()``,
 ``c.history`` (one dict per DEM wave), ``c.stage``, ``c.wave``.
@@ -19,29 +24,28 @@ Results (``out/result.h5``, all SI): ``/section`` (profile grid, initial profile
 ``/stages/<k>/`` with ``gauge`` (the steadiness gauge, every flume step), ``record`` (the
 FlowRecord, section x), ``porous_polygon`` (flume x), ``profile_before``/``profile_after``,
 ``waves`` (one row per DEM wave: x_e, eroded and deposited areas, stones moved > D, ...) and
-``states`` (stone positions and velocities ``states_per_wave`` times per wave).  After every DEM
-wave ``out/checkpoint.h5`` holds everything to continue bit for bit; a copy is kept at the
-start of each stage (``checkpoint_stage<k>.h5``).  :meth:`restart` continues from either.
+``states`` (stone positions and velocities ``states_per_wave`` times per wave); they are
+written through ``self.writer`` (attached by the Simulation; None: nothing written).  The
+Simulation checkpoints after every phase (``out/checkpoint.h5``: everything to continue bit for
+bit, with :meth:`model_states`, :meth:`own_state`, :meth:`restore`) and keeps a copy at the start
+of each stage (``checkpoint_stage<k>.h5``).  A stop asked for inside a phase (``should_stop``)
+raises :class:`~tisim.errors.RunInterrupted`; the phase's partial work is dropped and the last
+phase's checkpoint continues the run.
 """
 from __future__ import annotations
 
 import dataclasses
 import json
 import math
-import shutil
 import sys
 import time as _time
-from pathlib import Path
 
 import h5py
 import numpy as np
 
 from .. import runtime
+from ..errors import InputFileError, RunInterrupted
 from ..flume.options import ProbeOptions
-from ..io.checkpoint import load_checkpoint, save_checkpoint
-from ..io.provenance import provenance
-from ..io.results import ResultsWriter
-from ..options import to_toml
 from .record import FlowRecord
 from .section import bed_level, change_areas, moved_more_than, porous_polygon, profile, swl_crossing, x_e
 
@@ -60,18 +64,23 @@ class StaggeredCoupler:
     Parameters
     ----------
     case : tisim.case.Case with [flume], [stones] and [coupling]
-    out : output folder (None: nothing written, for interactive use)
     log : callable(str) for progress lines (default: stderr)
     """
 
-    def __init__(self, case, out=None, *, log=None, command_line: str | None = None):
+    kind = "staggered_coupling"
+    phased = True
+    PHASES = ("flow_period", "dem_wave", "update_section")
+
+    def __init__(self, case, *, log=None):
         o = case.options
         if o.coupling is None:
             raise ValueError("StaggeredCoupler needs a case with a [coupling] section")
         self.case, self.o, self.c = case, o, o.coupling
-        self.out = Path(out) if out is not None else None
         self.log = log or _log_stderr
-        self.command_line = command_line
+        self.writer = None                      # results writer attached by the Simulation
+        self.should_stop = lambda: False        # set by the Simulation: a signal asked the run to stop
+        self.warnings: list[str] = []           # wave-theory warnings of the flume stages
+        self.phases_done = 0
         self.period = o.flume.waves.period
         self.D = o.stones.diameter
         self.swl = o.stones.forces.swl
@@ -93,8 +102,61 @@ class StaggeredCoupler:
         self.writer = None
         self._t_record = 0.0    # stone-model time of the record's phase 0
 
+    # ------------------------------------------------------------------ the Simulation's protocol
+    @property
+    def time(self) -> float:
+        """The stones' time [s] (0 before packing)."""
+        return self.stones.time if self.stones is not None else 0.0
+
+    @property
+    def step_count(self) -> int:
+        """Phases done."""
+        return self.phases_done
+
+    def describe(self) -> str:
+        n = self.stones.n if self.stones is not None else 0
+        return (f"staggered coupling of the flume and {n} stones (D = {self.D:g} m), at most "
+                f"{self.c.stages.max_stages} stages of {self.c.waves.min_waves}-{self.c.waves.max_waves} DEM waves")
+
+    def stage_ended(self) -> bool:
+        return bool(self.stage_log) and "section" in self.stage_log[-1]
+
+    def next_phase(self) -> str | None:
+        """The phase that comes next: flow_period, dem_wave, update_section, or None (done:
+        the section stands or ``stages.max_stages`` were run)."""
+        if self.stones is None:
+            return "prepare"
+        if self.record is None or self.stage_ended():
+            if self.stage >= self.c.stages.max_stages or self.section_stands():
+                return None
+            return "flow_period"
+        if not self.waves_settled():
+            return "dem_wave"
+        return "update_section"
+
+    def run_phase(self, name: str):
+        if name not in self.PHASES + ("prepare",):
+            raise ValueError(f"unknown phase {name!r}; phases: {', '.join(self.PHASES)}")
+        out = getattr(self, name)()
+        self.phases_done += 1
+        return out
+
+    def checkpoint_copy_name(self, phase: str) -> str | None:
+        """A stage's start is kept as its own checkpoint (``checkpoint_stage<k>.h5``)."""
+        return f"checkpoint_stage{self.stage}.h5" if phase == "flow_period" else None
+
+    def end_run(self):
+        """The run is over: the flume's fields are freed (the stones stay readable)."""
+        if self.flume is not None:
+            self.flume.release()
+            self.flume = None
+
+    def _poll_stop(self, where: str):
+        if self.should_stop():
+            raise RunInterrupted(where)
+
     # ------------------------------------------------------------------ set-up
-    def prepare(self) -> "StaggeredCoupler":
+    def prepare(self, log=None) -> "StaggeredCoupler":
         """Build and pack the stones (gravity deposition); the initial section."""
         from ..dem.model import StoneModel
 
@@ -110,7 +172,6 @@ class StaggeredCoupler:
         self.timings["prepare"] += _time.perf_counter() - t0
         self.log(f"section packed: {self.stones.n} stones, SWL crossing at x = "
                  f"{self.swl_x(self.profile0):.3f} m ({self.timings['prepare']:.1f} s)")
-        self._open_results()
         return self
 
     def profile(self, state=None) -> np.ndarray:
@@ -160,6 +221,7 @@ class StaggeredCoupler:
         fo = self.flume_options()
         st = self.c.steady
         flume = FlumeModel(fo)
+        self.warnings.extend(w for w in flume.warnings if w not in self.warnings)
         warm = self.flume is not None and st.warm_start
         if warm:
             flume.continue_from(self.flume)
@@ -178,6 +240,7 @@ class StaggeredCoupler:
                 t_end = (k0 + k) * T
                 eta = []
                 while flume.time < t_end - 1e-9 * T:
+                    self._poll_stop(f"in stage {self.stage}'s flume run (period {k}, t = {flume.time:.2f} s)")
                     flume.step(min(flume.dt, t_end - flume.time))
                     e = float(flume.probes.read(flume)[0, 0])
                     eta.append(e)
@@ -206,7 +269,6 @@ class StaggeredCoupler:
             rec = FlowRecord.capture(flume, region, samples=self.c.record_samples, period=T)
             d = flume.check(self.o.guards)
         except FlumeError as exc:
-            self._fail(f"stage {self.stage}, flume: {exc}")
             raise CouplingError(f"stage {self.stage}, flume: {exc}") from exc
         wall = _time.perf_counter() - t0
         self.timings["flume"] += wall
@@ -224,7 +286,6 @@ class StaggeredCoupler:
                  f"{heights[-1]:.3f} m), record {rec.u.shape[0]} x {rec.u.shape[1]} x {rec.u.shape[2]}, volume error "
                  f"{info['volume_error']:.2e}, {wall:.1f} s")
         self._write_stage_start(info, fo, np.array(gauge_t), np.array(gauge_eta))
-        self.checkpoint(stage_copy=True)
         return self.record
 
     # ------------------------------------------------------------------ DEM stage
@@ -248,11 +309,11 @@ class StaggeredCoupler:
         from ..dem.model import StoneError
 
         for j in range(q):
+            self._poll_stop(f"in stage {self.stage}'s DEM wave {self.wave + 1}")
             try:
                 m.advance(per_q, dt)
                 m.check(self.o.guards)
             except StoneError as exc:
-                self._fail(f"stage {self.stage}, DEM wave {self.wave + 1}: {exc}")
                 raise CouplingError(f"stage {self.stage}, DEM wave {self.wave + 1}: {exc}") from exc
             s = m.state()
             states.append(s)
@@ -279,7 +340,6 @@ class StaggeredCoupler:
             self.log(f"  {outside} stones outside the record region {list(self.record.bounds)} m: they see "
                      f"the record's edge values")
         self._write_wave(row, states)
-        self.checkpoint()
         return row
 
     def stage_waves(self) -> list[dict]:
@@ -318,7 +378,6 @@ class StaggeredCoupler:
             self.writer.write_array(f"{g}/profile_after", prof, units="m")
             self.writer.set_attrs(g, **{f"after_{k}": v for k, v in info.items()})
         self.timings["output"] += _time.perf_counter() - t0
-        self.checkpoint()
         return info
 
     def section_stands(self) -> bool:
@@ -327,29 +386,7 @@ class StaggeredCoupler:
             return False
         return self.stage >= st.min_stages and self.stage_log[-1]["section"]["unchanged"]
 
-    # ------------------------------------------------------------------ whole run
-    def run(self) -> dict:
-        """Stages until the section stands or ``max_stages``; figures at the end.  A summary dict."""
-        t_start = _time.perf_counter()
-        if self.stones is None:
-            self.prepare()
-        try:
-            while True:
-                if self.record is None or (self.stage_log and "section" in self.stage_log[-1]):
-                    if self.stage >= self.c.stages.max_stages or self.section_stands():
-                        break
-                    self.flow_period()
-                while not self.waves_settled():
-                    self.dem_wave()
-                self.update_section()
-        except Exception as exc:
-            self._fail(str(exc))
-            raise
-        summary = self.summary()
-        summary["wall_s"] = _time.perf_counter() - t_start
-        self.finish(summary)
-        return summary
-
+    # ------------------------------------------------------------------ summary
     def summary(self) -> dict:
         first = [h for h in self.history if h["stage"] == 1]
         last = self.history[-1] if self.history else None
@@ -360,32 +397,6 @@ class StaggeredCoupler:
                     moved=last["moved"] if last else 0, stands=self.section_stands(),
                     volume_errors=[s["volume_error"] for s in self.stage_log], timings=dict(self.timings),
                     diameter=self.D)
-
-    def finish(self, summary: dict):
-        """Close the results as finished, then draw the figures from them (a figure that fails
-        leaves the results intact)."""
-        if self.flume is not None:
-            self.flume.release()
-            self.flume = None
-        if self.writer is not None:
-            path = self.writer.path
-            self.writer.set_attrs("summary", **{k: (json.dumps(v) if isinstance(v, (dict, list)) else v)
-                                                for k, v in summary.items()})
-            self.writer.close("finished")
-            self.writer = None
-            t0 = _time.perf_counter()
-            from ..render.coupled import render_coupled
-
-            render_coupled(path, self.out)
-            self.timings["output"] += _time.perf_counter() - t0
-            with h5py.File(path, "a") as f:
-                f["summary"].attrs["timings"] = json.dumps(self.timings)
-        summary["timings"] = dict(self.timings)
-        t = self.timings
-        self.log(f"done: {self.stage} stages, {len(self.history)} DEM waves; x_e/D after stage 1 "
-                 f"{summary['x_e_first_stage'] / self.D:+.2f}, final {summary['x_e_final'] / self.D:+.2f}; time: "
-                 f"packing {t['prepare']:.0f} s, flume {t['flume']:.0f} s, stones {t['stones']:.0f} s, "
-                 f"output {t['output']:.0f} s")
 
     def _eta_text(self) -> str:
         """Rough time left: the remaining waves of this stage at this stage's mean, plus the
@@ -401,12 +412,8 @@ class StaggeredCoupler:
         return f"; at most ~{left / 60:.1f} min left" if left > 0 else ""
 
     # ------------------------------------------------------------------ results and checkpoints
-    def _open_results(self):
-        if self.out is None or self.writer is not None:
-            return
-        self.writer = w = ResultsWriter(self.out / "result.h5")
-        w.set_attrs("/", kind="staggered_coupling", name=self.o.run.name)
-        w.set_attrs("provenance", **provenance(self.case, self.command_line))
+    def write_static(self, w):
+        """The section at the start (grid, profile, bed, stones, walls) into a new result."""
         w.write_array("section/x", self.x_grid, units="m", note="section x (0 at the rubble toe)")
         w.write_array("section/initial_profile", self.profile0, units="m")
         w.write_array("section/bed", self.bed, units="m", note="the fixed bed where no stone lies")
@@ -449,94 +456,82 @@ class StaggeredCoupler:
                                    pos=s["pos"], vel=s["vel"], omega=s["omega"], wave=self.wave)
         self.timings["output"] += _time.perf_counter() - t0
 
-    def _state(self) -> dict:
-        return dict(coupler=1, stage=self.stage, wave=self.wave, history=self.history, stage_log=self.stage_log,
-                    t_record=self._t_record, timings=self.timings, has_record=self.record is not None)
+    def own_state(self) -> dict:
+        """The coupler's own state for a checkpoint (JSON)."""
+        return dict(stage=self.stage, wave=self.wave, history=self.history, stage_log=self.stage_log,
+                    t_record=self._t_record, timings=self.timings, has_record=self.record is not None,
+                    phases_done=self.phases_done, warnings=self.warnings)
 
-    def checkpoint(self, stage_copy: bool = False):
-        """Write ``out/checkpoint.h5`` (and a copy for the stage's start)."""
-        if self.out is None:
-            return None
-        t0 = _time.perf_counter()
+    def model_states(self) -> dict:
+        """The stones (with the initial and stage-start positions) and the flume's water that
+        the next stage's warm start continues."""
         sd = self.stones.state_dict()
         sd["arrays"] = dict(sd["arrays"], coupler_pos0=self.pos0, coupler_stage_pos0=self.stage_pos0
                             if self.stage_pos0 is not None else self.pos0)
         models = {"stones": sd}
         if self.flume is not None:
-            models["flume"] = self.flume.state_dict()  # the water the next stage's warm start continues
-        # the resolved options (quick and overrides applied), so that a restart runs the same case
-        path = save_checkpoint(self.out / "checkpoint.h5", models, self._state(), to_toml(self.o))
-        if stage_copy:
-            shutil.copyfile(path, self.out / f"checkpoint_stage{self.stage}.h5")
-        self.timings["output"] += _time.perf_counter() - t0
-        return path
+            models["flume"] = self.flume.state_dict()
+        return models
 
-    @classmethod
-    def restart(cls, checkpoint, out=None, *, log=None, command_line=None) -> "StaggeredCoupler":
-        """Continue from a checkpoint written by :meth:`checkpoint`; the results of the run that
-        wrote it (``result.h5`` beside it) are copied to ``out`` if that is another folder, and
-        rows after the checkpoint are dropped."""
-        from ..case import load_case
+    def restore(self, models: dict, own: dict, result_path=None):
+        """Continue from a checkpoint (see :meth:`model_states`, :meth:`own_state`); the section
+        and the current stage's record are read from ``result_path`` (the run's result.h5)."""
         from ..dem.model import StoneModel
 
-        checkpoint = Path(checkpoint)
-        ck = load_checkpoint(checkpoint)
-        sim = ck["simulation"]
-        if not sim.get("coupler"):
-            raise ValueError(f"{checkpoint} is not a checkpoint of a coupled run")
-        src_dir = checkpoint.parent
-        case = load_case(ck["case_text"])
-        out = Path(out) if out is not None else src_dir
-        out.mkdir(parents=True, exist_ok=True)
-        if out.resolve() != src_dir.resolve():
-            shutil.copyfile(src_dir / "result.h5", out / "result.h5")
-        self = cls(case, out, log=log, command_line=command_line)
+        if result_path is None:
+            raise InputFileError("result.h5", "a coupled run continues from its checkpoint and its result.h5 "
+                                 "(the section and the stage's flow record); the result beside the checkpoint "
+                                 "is missing")
         runtime.ensure_init()
-        self.stones = StoneModel(case.options.stones, seed=case.options.run.seed)
-        sd = ck["models"]["stones"]
+        self.stones = StoneModel(self.o.stones, seed=self.o.run.seed)
+        sd = dict(models["stones"], arrays=dict(models["stones"]["arrays"]))
         self.pos0 = np.asarray(sd["arrays"].pop("coupler_pos0"))
         self.stage_pos0 = np.asarray(sd["arrays"].pop("coupler_stage_pos0"))
         self.stones.build()
         self.stones.load_state_dict(sd)
-        if "flume" in ck["models"]:
+        if "flume" in models:
             from ..flume.model import FlumeModel
 
-            self.flume = FlumeModel(case.options.flume)  # its water and clock; the geometry comes per stage
-            self.flume.load_state_dict(ck["models"]["flume"])
-        self.stage, self.wave = int(sim["stage"]), int(sim["wave"])
-        self.history, self.stage_log = list(sim["history"]), list(sim["stage_log"])
-        self._t_record = float(sim["t_record"])
-        self.timings = dict(sim["timings"])
-        self.writer = ResultsWriter(out / "result.h5", mode="a")
-        f = self.writer.f
-        self.profile0 = f["section/initial_profile"][...]
-        self.bed = f["section/bed"][...]
-        if sim["has_record"] and self.stage > 0:
+            self.flume = FlumeModel(self.o.flume)  # its water and clock; the geometry comes per stage
+            self.flume.load_state_dict(models["flume"])
+        self.stage, self.wave = int(own["stage"]), int(own["wave"])
+        self.history, self.stage_log = list(own["history"]), list(own["stage_log"])
+        self._t_record = float(own["t_record"])
+        self.timings = dict(own["timings"])
+        self.phases_done = int(own.get("phases_done", 0))
+        self.warnings = list(own.get("warnings", []))
+        with h5py.File(result_path, "r") as f:
+            self.profile0 = f["section/initial_profile"][...]
+            self.bed = f["section/bed"][...]
+            if own["has_record"] and self.stage > 0:
+                g = f[f"stages/{self.stage}"]
+                self.record = FlowRecord.from_hdf5(g["record"])
+                self.stage_profile0 = g["profile_before"][...]
+        self.log(f"continuing: stage {self.stage}, {self.wave} DEM waves done, t = {self.stones.time:.3f} s")
+
+    def truncate_results(self, writer):
+        """Drop the rows a continued run writes again: waves and states after the checkpoint,
+        and later stages."""
+        f = writer.f
+        if self.stage > 0 and f"stages/{self.stage}" in f:
             g = f[f"stages/{self.stage}"]
-            self.record = FlowRecord.from_hdf5(g["record"])
-            self.stage_profile0 = g["profile_before"][...]
-            # drop rows written after the checkpoint
-            for name in ("waves", "states"):
+            for name, rows in (("waves", self.wave), ("states", self.wave * self.c.waves.states_per_wave)):
                 if name in g:
-                    self._truncate(g[name], self.wave if name == "waves" else self.wave * self.c.waves.states_per_wave)
+                    self._truncate(g[name], rows)
+            if not self.stage_ended():
+                for name in ("profile_after",):
+                    if name in g:
+                        del g[name]
         for k in list(f["stages"].keys()) if "stages" in f else []:
             if int(k) > self.stage:
                 del f[f"stages/{k}"]
-        f.attrs["status"] = "running"
         f.flush()
-        self.log(f"restarted from {checkpoint}: stage {self.stage}, {self.wave} DEM waves done, t = {self.stones.time:.3f} s")
-        return self
 
     @staticmethod
     def _truncate(group, rows: int):
         for name, d in group.items():
             if isinstance(d, h5py.Dataset) and d.shape and d.shape[0] > rows and d.maxshape[0] is None:
                 d.resize(rows, axis=0)
-
-    def _fail(self, message: str):
-        if self.writer is not None:
-            self.writer.close("failed", message)
-            self.writer = None
 
     def release(self):
         if self.flume is not None:

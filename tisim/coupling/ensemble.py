@@ -40,13 +40,15 @@ def run_seed(case: str, seed: int, quick: bool, threads: int | None, out: str | 
     import tisim
     from ..case import load_case
     from ..case import _merge
-    from .coupler import StaggeredCoupler
+    from ..scene import Scene
+    from ..simulation import Simulation
 
     tisim.init(threads=threads)
     over = _merge(overrides or {}, {"run": {"seed": int(seed)}})
-    c = StaggeredCoupler(load_case(case, quick=quick, overrides=over), out, log=lambda m: None)
+    sim = Simulation(Scene(load_case(case, quick=quick, overrides=over)).build(), out, log=lambda m: None)
+    c = sim.model
     t0 = time.perf_counter()
-    s = c.run()
+    s = sim.run().details
     D = s["diameter"]
     sections = [st["section"] for st in c.stage_log]
     d = c.profile() - c.profile0

@@ -639,6 +639,7 @@ class StoneModel:
     def n(self) -> int:
         return self._n
 
+    kind = "stones"
     variable_dt = False
 
     def critical_dt(self) -> float:

@@ -1,9 +1,9 @@
-"""What the stone model writes: static arrays, state snapshots, diagnostics, frames."""
+"""What the stone model writes into result.h5: static arrays, state snapshots, diagnostics.
+
+Frames of the stones are drawn by ``tisim.render.model_frames`` (a model never imports rendering)."""
 from __future__ import annotations
 
 import numpy as np
-
-from ..render.frames import stone_frame
 
 SNAPSHOT_UNITS = {"pos": "m", "vel": "m/s", "omega": "rad/s", "theta": "rad"}
 DIAG_UNITS = {"kinetic_energy": "J/m", "rotational_energy": "J/m", "potential_energy": "J/m",
@@ -48,19 +48,3 @@ def write_diagnostics(writer, model, d):
                   potential_energy=d["potential_energy"], elastic_energy=d["elastic_energy"],
                   max_overlap=d["max_overlap"], max_speed=d["max_speed"], contacts=np.int64(d["contacts"]),
                   wall_contacts=np.int64(d["wall_contacts"]))
-
-
-def frame_view(model, output):
-    """The view of every frame of a run: the case's, or the initial stones and walls."""
-    if output.frame_view:
-        return tuple(output.frame_view)
-    from ..render.frames import auto_view
-
-    s = model.state()
-    return auto_view(s["pos"], s["radius"], model.active_walls)
-
-
-def render_frame(path, model, output, view, initial_pos=None, title=""):
-    return stone_frame(path, model.state(), time=model.time, quantity=output.frame_color,
-                       segments=model.active_walls, view=view, width_px=output.frame_width_px, title=title,
-                       initial_pos=initial_pos)

@@ -110,6 +110,7 @@ class FlumeModel:
     next ``step()`` takes (fixed, or automatic from the flux Courant number).
     """
 
+    kind = "flume"
     variable_dt = True
 
     def __init__(self, options):
@@ -197,6 +198,8 @@ class FlumeModel:
         self.bc = nd("f", 4, nz + 1)
         self._n_arrays += 1
         self.wave_maker = WaveMaker(o, g) if o.waves is not None else None
+        # wave-theory validity warnings, written into the results by the run
+        self.warnings = list(getattr(self.wave_maker.wave, "validity_warnings", [])) if self.wave_maker else []
         damp = np.zeros((nx, nz))
         if o.damping is not None:
             d = o.damping

@@ -135,12 +135,15 @@ class Stokes5:
         self.ursell = ursell
         limit = 0.142 * L * math.tanh(self.k * d)  # Miche's breaking limit
         self.breaking_height = limit
+        self.validity_warnings = []  # kept, so that a run can write them into its results
         if H > limit:
-            warnings.warn(f"Stokes5: H = {H:g} m exceeds the breaking limit 0.142 L tanh(kd) = {limit:.3g} m "
-                          f"(L = {L:.4g} m, d = {d:g} m)", WaveValidityWarning, stacklevel=3)
+            self.validity_warnings.append(f"Stokes5: H = {H:g} m exceeds the breaking limit 0.142 L tanh(kd) = "
+                                          f"{limit:.3g} m (L = {L:.4g} m, d = {d:g} m)")
         if ursell > 40.0:
-            warnings.warn(f"Stokes5: Ursell number H L^2/d^3 = {ursell:.3g} > 40: Stokes theory is inaccurate in this "
-                          f"shallow water; use a stream-function wave", WaveValidityWarning, stacklevel=3)
+            self.validity_warnings.append(f"Stokes5: Ursell number H L^2/d^3 = {ursell:.3g} > 40: Stokes theory is "
+                                          f"inaccurate in this shallow water; use a stream-function wave")
+        for message in self.validity_warnings:
+            warnings.warn(message, WaveValidityWarning, stacklevel=3)
 
     def _phase(self, x, t):
         return self.k * np.asarray(x, float) - self.omega * np.asarray(t, float)

@@ -49,7 +49,7 @@ def render_results(result, out=None, every: int = 1, quantity: str | None = None
 def _render_flume(res, out: Path, every: int, quantity: str | None) -> Path:
     from ..case import load_case
     from ..flume.geometry import build_porosity
-    from ..flume.output import flume_frame
+    from .model_frames import flume_frame
     from ..grid import Grid
 
     case = load_case(res.case_text)
