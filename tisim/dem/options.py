@@ -157,6 +157,34 @@ class StoneOptions:
                    f"or 0 for the automatic step (unit: s)")
         if math.isfinite(dt_crit) and dt_crit <= 0:
             yield "contact: the critical time step is not positive"
+        yield from self._geometry_problems()
+
+    def _geometry_problems(self):
+        """The fill region and the walls against the domain (issue 12), before anything is allocated."""
+        from .. import geometry_checks as gc
+
+        x, z = self.domain.x, self.domain.z
+        where = gc.box_text(x, z)
+        tol = gc.tolerance(x, z)
+        region = self.fill.region
+        _, why = gc.polygon(region)
+        if why:
+            yield f"fill.region: got {gc.points_text(region)}; {why}"
+        else:
+            out = [k for k, p in enumerate(region) if not gc.inside(p, x, z, tol)]
+            if out:
+                yield (f"fill.region[{out[0]}]: got {gc.point_text(region[out[0]])} m, outside the domain ({where}); "
+                       f"the fill region must lie inside the domain, or its stones stop the run ('stone left the "
+                       f"domain'); {len(out)} of its {len(region)} points {'is' if len(out) == 1 else 'are'} outside")
+        walls = [(f"walls[{k}]", w) for k, w in enumerate(self.walls)]
+        if self.settle is not None:
+            walls += [(f"settle.temporary_walls[{k}]", w) for k, w in enumerate(self.settle.temporary_walls)]
+        for key, w in walls:
+            out = [k for k, p in enumerate(w.points) if not gc.inside(p, x, z, tol)]
+            if out:
+                yield (f"{key}.points[{out[0]}]: got {gc.point_text(w.points[out[0]])} m (wall {w.name!r}), outside "
+                       f"the domain ({where}); a wall's points must lie inside the domain, the box the stones stay "
+                       f"in; {len(out)} of its {len(w.points)} points {'is' if len(out) == 1 else 'are'} outside")
 
     def time_step(self) -> float:
         """The step used: the user's ``dt`` or ``dt_fraction`` x the critical step [s]."""

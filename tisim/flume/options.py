@@ -184,3 +184,103 @@ class FlumeOptions:
         if not filled_to_lid and tops and max(tops) > self.z[1] + 1e-9:
             yield (f"water: the water reaches z = {max(tops):g} m, above the top of the flume (z_max = {self.z[1]:g} m); "
                    f"raise flume.z or lower the water")
+        yield from self._geometry_problems()
+
+    def _geometry_problems(self):
+        """Probes, names, the wave maker's depth, the damping zone and the polygons, against the
+        flume box (issue 12): every problem, before anything is allocated."""
+        import shapely
+
+        from .. import geometry_checks as gc
+
+        (x0, x1), (z0, z1) = self.x, self.z
+        if x0 >= x1 or z0 >= z1:
+            return  # reported above
+        where = gc.box_text(self.x, self.z)
+        for k, p in enumerate(self.probes):
+            if not x0 < p.x < x1:
+                yield (f"probes[{k}].x: got {gc.num(p.x)} m (probe {p.name!r}); a probe must lie inside the "
+                       f"flume, {gc.num(x0)} < x < {gc.num(x1)} m")
+            if not z0 <= p.z <= z1:
+                yield (f"probes[{k}].z: got {gc.num(p.z)} m (probe {p.name!r}); a probe must lie inside the "
+                       f"flume, {gc.num(z0)} <= z <= {gc.num(z1)} m")
+        for i, j in gc.duplicates([p.name for p in self.probes]):
+            yield (f"probes[{j}].name: got {self.probes[j].name!r}, the name of probes[{i}] too; probe names "
+                   f"must differ (each names a group in the results file)")
+        for i, j in gc.duplicates([z.name for z in self.porous]):
+            yield (f"porous[{j}].name: got {self.porous[j].name!r}, the name of porous[{i}] too; porous zone "
+                   f"names must differ ([coupling].porous_zone picks a zone by its name)")
+
+        # polygons: simple, with an area, overlapping the flume
+        flume_box = shapely.box(x0, z0, x1, z1)
+        polys = {}
+        for kind, what, items in (("obstacles", "obstacle", self.obstacles), ("porous", "porous zone", self.porous)):
+            for k, item in enumerate(items):
+                poly, why = gc.polygon(item.polygon)
+                if why:
+                    yield f"{kind}[{k}].polygon: got {gc.points_text(item.polygon)}; {why}"
+                elif poly.intersection(flume_box).area <= 0:
+                    yield (f"{kind}[{k}].polygon: got {gc.points_text(item.polygon)}; the {what} {item.name!r} "
+                           f"lies wholly outside the flume ({where}); it must overlap the flume")
+                polys[kind, k] = poly
+        regions = []
+        for k, r in enumerate(self.water.regions):
+            poly, why = gc.polygon(r)
+            if why:
+                yield f"water.regions[{k}]: got {gc.points_text(r)}; {why}"
+            regions.append(poly)
+        valid_obstacles = [p for (kind, _), p in polys.items() if kind == "obstacles" and p is not None]
+        obstacles = shapely.unary_union(valid_obstacles) if valid_obstacles else None
+
+        # the wave maker's depth: the still water over the bed in the first column
+        w = self.waves
+        if w is not None and w.depth > 0 and w.depth > z1 - z0 + 1e-9:
+            yield (f"waves.depth: got {gc.num(w.depth)} m, deeper than the flume (z {gc.num(z0)}..{gc.num(z1)} m, "
+                   f"{gc.num(z1 - z0)} m); give the still-water depth at the wave maker, or 0 (water.level - z_min)")
+        elif w is not None and self.water.level is not None:
+            bed = gc.bottom_under(obstacles, x0 + 0.5 * self.dx, z0, z1)
+            still = self.water.level - bed
+            bed_text = (f"z_min = {gc.num(z0)} m" if bed == z0 else
+                        f"the bed at the wave maker, the top of the obstacles there, z = {gc.num(bed)} m")
+            if still <= 0:
+                yield (f"water.level: got {gc.num(self.water.level)} m, not above {bed_text}; the wave maker needs "
+                       f"water in front of it")
+            elif w.depth == 0 and bed != z0:
+                yield (f"waves.depth: got 0 (the default: water.level - z_min = {gc.num(self.water.level - z0)} m); "
+                       f"the still water at the wave maker is {gc.num(still)} m deep (water.level "
+                       f"{gc.num(self.water.level)} m above {bed_text}); give {gc.num(still)} m")
+            elif w.depth > 0 and abs(w.depth - still) > 1e-6:
+                hint = f"give {gc.num(still)} m" + (" or 0 (the default takes it)" if bed == z0 else "")
+                yield (f"waves.depth: got {gc.num(w.depth)} m; the still water at the wave maker is "
+                       f"{gc.num(still)} m deep (water.level {gc.num(self.water.level)} m above {bed_text}); {hint}")
+
+        # the damping zone: it must begin inside the flume and cover at least one cell
+        d = self.damping
+        if d is not None:
+            last = x1 - 0.5 * self.dx
+            if not x0 < d.x_start < last:
+                yield (f"damping.x_start: got {gc.num(d.x_start)} m; the damping zone must begin inside the flume "
+                       f"and cover at least one cell centre: {gc.num(x0)} < x_start < {gc.num(last)} m "
+                       f"(x_max - dx/2)")
+            if d.width < self.dx:
+                yield (f"damping.width: got {gc.num(d.width)} m, less than one cell (dx = {gc.num(self.dx)} m); the "
+                       f"damping rises over the zone's width, which needs at least one cell")
+
+        # the initial water, less the obstacles, must not be empty
+        if all(p is not None for p in polys.values()) and all(r is not None for r in regions):
+            parts = list(regions)
+            if self.water.level is not None and self.water.level > z0:
+                parts.append(shapely.box(x0, z0, x1, min(self.water.level, z1)))
+            water = shapely.unary_union(parts).intersection(flume_box) if parts else None
+            tiny = 1e-12 * flume_box.area
+            if water is None or water.area <= tiny:
+                level = "no level" if self.water.level is None else f"level {gc.num(self.water.level)} m"
+                n = len(self.water.regions)
+                yield (f"water: got {level} and {n or 'no'} region{'s' if n != 1 else ''}; none of this water lies "
+                       f"inside the flume ({where}), which would start empty")
+            elif obstacles is not None and water.difference(obstacles).area <= tiny:
+                n = len(self.obstacles)
+                who = "the obstacle covers" if n == 1 else f"the {n} obstacles cover"
+                yield (f"obstacles: {who} all the initial water "
+                       f"({water.area:.4g} m^2 below water.level and in water.regions); no water is left to move "
+                       f"(0 m^2 after the obstacles)")
