@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import copy
+import difflib
 import json
 from dataclasses import dataclass
 from pathlib import Path
@@ -10,8 +11,9 @@ from typing import Optional
 from .coupling.options import CouplingOptions
 from .dem.options import StoneOptions
 from .flume.options import FlumeOptions
-from .options import (REQUIRED, CaseError, GuardOptions, OutputOptions, RunOptions, opt, parse, read_toml,
-                      section, to_dict)
+from .errors import InputFileError
+from .options import (REQUIRED, CaseError, GuardOptions, OutputOptions, RunOptions, is_path_like, opt, parse,
+                      path_exists, read_toml, section, to_dict)
 
 SCENES = Path(__file__).parent / "scenes"
 
@@ -116,14 +118,11 @@ def load_case(source, quick: bool = False, overrides: dict | None = None) -> Cas
 
     A ``[quick]`` table in the file holds overrides applied with ``quick=True`` (shorter runs
     for demos and ``tisim run --quick``); ``overrides`` (a nested dict) is applied last.
-    Raises :class:`tisim.options.CaseError` listing every problem.
+    Raises :class:`tisim.options.CaseError` listing every problem, or
+    :class:`tisim.errors.InputFileError` (one line) for a name that is no case file and no
+    packaged case, or a file that is no TOML text (a folder, an image, an HDF5 file, ...).
     """
-    src = source
-    if isinstance(source, str) and "\n" not in source and not Path(source).exists():
-        cand = SCENES / (source if source.endswith(".toml") else source + ".toml")
-        if cand.exists():
-            src = cand
-    data, text, name = read_toml(src)
+    data, text, name = read_toml(_resolve(source))
     quick_table = data.pop("quick", {})
     if quick:
         data = _merge(data, quick_table)
@@ -134,6 +133,29 @@ def load_case(source, quick: bool = False, overrides: dict | None = None) -> Cas
     if errors:
         raise CaseError(errors, name)
     return Case(options=options, text=text, name=name, table=data, quick=quick)
+
+
+def _resolve(source):
+    """The file a case name stands for: an existing file, else a packaged scene of that name
+    (``revetment`` or ``revetment.toml``), else an existing folder (refused by read_toml);
+    TOML text is passed on as it is."""
+    if not isinstance(source, (str, Path)) or (isinstance(source, str) and not is_path_like(source)):
+        return source
+    p = Path(source)
+    if path_exists(p) and not p.is_dir():
+        return p
+    s = str(source).strip()
+    if s and "/" not in s and "\\" not in s:
+        cand = SCENES / (s if s.endswith(".toml") else s + ".toml")
+        if cand.is_file():
+            return cand
+    if path_exists(p):
+        return p
+    names = packaged_scenes()
+    stem = p.name[:-5] if p.name.endswith(".toml") else p.name
+    close = difflib.get_close_matches(stem, names, n=1, cutoff=0.5)
+    hint = f"; did you mean {close[0]!r}?" if close else ""
+    raise InputFileError(source, f"no such case file or packaged case (packaged: {', '.join(names)}){hint}")
 
 
 def packaged_scenes() -> list[str]:

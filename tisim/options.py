@@ -12,6 +12,7 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import math
+import os
 import tomllib
 import types
 import typing
@@ -21,7 +22,7 @@ from typing import Any, Union
 
 import tomli_w
 
-from .errors import InputError
+from .errors import InputError, InputFileError
 
 REQUIRED = dataclasses.MISSING
 
@@ -237,8 +238,38 @@ def to_toml(obj) -> str:
     return tomli_w.dumps(to_dict(obj))
 
 
+def constraints(meta: dict, tp=None) -> str:
+    """What a value must be, in words: ``> 0 and <= 1``, ``one of 'gif', 'mp4', 'none'``,
+    ``at least 3 points [x, z]``, ``2 numbers``; '' when anything of its type goes."""
+    parts = []
+    each = ""
+    tp = _is_optional(tp)[1] if tp is not None else None
+    origin = typing.get_origin(tp)
+    args = typing.get_args(tp)
+    if origin is tuple:
+        if len(args) == 2 and args[1] is Ellipsis:
+            item = args[0]
+            what = "points [x, z]" if item == Point else ("polygons" if item == Polyline else "values")
+            if meta.get("length") is not None:
+                parts.append(f"{meta['length']} {what}")
+            elif meta.get("min_length") is not None:
+                parts.append(f"at least {meta['min_length']} {what}")
+            elif what != "values":
+                parts.append(f"a list of {what}")
+        else:
+            parts.append(f"{len(args)} numbers")
+        each = "each "
+    bounds = _bounds_text(meta)
+    if bounds:
+        parts.append(f"{each}{bounds}")
+    if meta.get("choices"):
+        parts.append("one of " + ", ".join(repr(c) for c in meta["choices"]))
+    return "; ".join(parts)
+
+
 def describe(cls, path: str = "") -> list[str]:
-    """One line per option: key, default, unit, description (for docs and ``--help``)."""
+    """One line per option: key, default, unit, constraints, description (for docs and
+    ``tisim options``), e.g. ``  output.animation = 'gif' (one of 'gif', 'mp4', 'none')  ...``."""
     lines = []
     hints = typing.get_type_hints(cls)
     for f in dataclasses.fields(cls):
@@ -260,18 +291,98 @@ def describe(cls, path: str = "") -> list[str]:
         else:
             d = "required"
         unit = f" [{f.metadata.get('unit')}]" if f.metadata.get("unit") else ""
-        lines.append(f"  {key} = {d}{unit}  {f.metadata.get('doc', '')}")
+        rule = constraints(dict(f.metadata), hints[f.name])
+        rule = f" ({rule})" if rule else ""
+        lines.append(f"  {key} = {d}{unit}{rule}  {f.metadata.get('doc', '')}")
     return lines
 
 
+# magic numbers of files given by mistake for a case file: (offset, bytes, what it is)
+_MAGIC = (
+    (0, b"\x89HDF\r\n\x1a\n", "an HDF5 file (a tisim result or checkpoint?)"),
+    (0, b"\x89PNG\r\n\x1a\n", "a PNG image"),
+    (0, b"GIF8", "a GIF image"),
+    (0, b"\xff\xd8\xff", "a JPEG image"),
+    (0, b"%PDF", "a PDF document"),
+    (0, b"PK\x03\x04", "a zip archive"),
+    (0, b"\x1f\x8b", "a gzip archive"),
+    (4, b"ftyp", "an MP4 video"),
+)
+_MAX_CASE_BYTES = 64 * 2**20  # a case file with long polylines is some hundred kB
+
+
+def sniff_file(head: bytes) -> str | None:
+    """What a file is, from its first bytes, when that is not text: 'a PNG image', ...; or None."""
+    for offset, magic, what in _MAGIC:
+        if head[offset:offset + len(magic)] == magic:
+            return what
+    if b"\x00" in head[:8192]:
+        return "a binary file"
+    return None
+
+
+def is_path_like(source) -> bool:
+    """Whether ``source`` names a file rather than holding TOML text."""
+    if isinstance(source, Path):
+        return True
+    s = str(source)
+    if "\n" in s or not s.strip():
+        return False
+    if path_exists(Path(s)) or s.strip().lower().endswith(".toml"):
+        return True
+    return not s.strip().startswith("[") and "=" not in s
+
+
+def path_exists(p: Path) -> bool:
+    """``p.exists()``, False for names the system refuses (too long, ...)."""
+    try:
+        return p.exists()
+    except (OSError, ValueError):
+        return False
+
+
+def read_case_file(path) -> str:
+    """The text of the case file ``path``; :class:`InputFileError` (one line) if it is missing,
+    a folder, unreadable, binary, an image, an HDF5 file, too large or not UTF-8."""
+    p = Path(path)
+    if not path_exists(p):
+        raise InputFileError(p, "no such case file")
+    if p.is_dir():
+        raise InputFileError(p, "is a folder, not a case file")
+    try:
+        with open(p, "rb") as fh:
+            raw = fh.read(8192)
+            if raw[:2] in (b"\xff\xfe", b"\xfe\xff"):
+                raise InputFileError(p, "is UTF-16 text; a case file is TOML in UTF-8 (save it as UTF-8)")
+            what = sniff_file(raw)
+            if what is None and p.suffix.lower() in (".h5", ".hdf5", ".he5"):
+                what = "an HDF5 file (a tisim result or checkpoint?)"
+            if what is not None:
+                raise InputFileError(p, f"is {what}, not a TOML case file")
+            size = os.fstat(fh.fileno()).st_size
+            if size > _MAX_CASE_BYTES:
+                raise InputFileError(p, f"is {size / 2**20:.0f} MiB, too large for a TOML case file")
+            raw += fh.read()
+    except OSError as exc:
+        raise InputFileError(p, f"cannot be read ({exc.strerror or exc})") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise InputFileError(p, f"is not UTF-8 text (byte 0x{raw[exc.start]:02x} at offset {exc.start}); "
+                                "a case file is TOML in UTF-8") from None
+    # as Path.read_text: universal newlines; a UTF-8 byte order mark dropped
+    return text.removeprefix("\ufeff").replace("\r\n", "\n").replace("\r", "\n")
+
+
 def read_toml(source: str | Path) -> tuple[dict, str, str]:
-    """Read a case file: (table, text, name).  ``source`` is a path or TOML text."""
-    p = Path(source) if not (isinstance(source, str) and "\n" in source) else None
-    if p is not None and p.exists():
-        text = p.read_text()
-        name = str(p)
-    elif p is not None and not str(source).strip().startswith("[") and "=" not in str(source):
-        raise FileNotFoundError(f"case file not found: {source}")
+    """Read a case file: (table, text, name).  ``source`` is a path or TOML text.
+
+    A file that is missing, a folder, unreadable, binary, an image, an HDF5 file or not UTF-8
+    raises :class:`~tisim.errors.InputFileError`; text that is not valid TOML a :class:`CaseError`.
+    """
+    if is_path_like(source):
+        text = read_case_file(source)
+        name = str(source)
     else:
         text, name = str(source), "case text"
     try:
