@@ -2,7 +2,7 @@
 
 Layout (all SI; every dataset carries a ``units`` attribute):
 
-    /                   attrs: format, status ("running" | "finished" | "failed"), message
+    /                   attrs: format, status (see STATUSES), message
     /provenance         attrs: case text, resolved options, versions, arch, precision, seed, command
     /<group>/time       [S] s        extendable time axis of a record (e.g. /stones/snapshots)
     /<group>/<name>     [S, ...]     extendable along the first axis, one row per time
@@ -18,7 +18,12 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from ..errors import InputFileError
+from .checkpoint import FORMAT as CHECKPOINT_FORMAT, _refuse_unopenable
+
 FORMAT = "tisim-results-1"
+# "running" while written (or when the writer died without closing it), then how the run ended
+STATUSES = ("running", "finished", "interrupted", "stopped", "failed")
 
 
 class ResultsWriter:
@@ -117,7 +122,10 @@ class ResultsWriter:
 
 
 class Results:
-    """Read access to a results file (see the module docstring for the layout)."""
+    """Read access to a results file (see the module docstring for the layout).
+
+    Use :func:`open_results`, which refuses what is not a tisim result; ``Results(path)`` opens
+    any HDF5 file."""
 
     def __init__(self, path):
         self.path = Path(path)
@@ -134,11 +142,12 @@ class Results:
 
     @property
     def status(self) -> str:
-        return str(self.f.attrs.get("status", "unknown"))
+        """How the run ended: one of STATUSES ("running" also for a run that died unclosed)."""
+        return _text(self.f.attrs.get("status", "unknown"))
 
     @property
     def message(self) -> str:
-        return str(self.f.attrs.get("message", ""))
+        return _text(self.f.attrs.get("message", ""))
 
     @property
     def provenance(self) -> dict:
@@ -158,6 +167,15 @@ class Results:
     def __getitem__(self, path):
         return self.f[path]
 
+    def read(self, path: str, index=Ellipsis):
+        """``self[path][index]`` as numpy; a read that fails (a damaged file) raises
+        :class:`~tisim.errors.InputFileError` naming the file and the dataset."""
+        try:
+            return self.f[path][index]
+        except Exception as exc:  # noqa: BLE001 - OSError, KeyError, ... from a damaged or incomplete file
+            raise InputFileError(self.path, f"is damaged or incomplete: reading /{path.lstrip('/')} failed "
+                                            f"({_one_line(exc)})") from None
+
     def times(self, group: str) -> np.ndarray:
         return self.f[group]["time"][...]
 
@@ -171,6 +189,38 @@ class Results:
                 if isinstance(ds, h5py.Dataset) and ds.maxshape and ds.maxshape[0] is None}
 
 
+def _text(v) -> str:
+    return v.decode() if isinstance(v, bytes) else str(v)
+
+
+def _one_line(exc: BaseException) -> str:
+    text = " ".join(str(exc).split()) or type(exc).__name__
+    return text if len(text) <= 200 else text[:197] + "..."
+
+
 def open_results(path) -> Results:
-    """Open a results file written by a tisim run (read-only)."""
-    return Results(path)
+    """Open a results file written by a tisim run (read-only).
+
+    Raises :class:`~tisim.errors.InputFileError` (one line naming the file) for a path that is
+    missing, a folder, a TOML case file, not HDF5, truncated, locked by a writer, a tisim
+    checkpoint, or an HDF5 file of something else.  Any status opens (a run that failed,
+    stopped or was interrupted keeps what it wrote)."""
+    path = Path(path)
+    try:
+        res = Results(path)
+    except Exception as exc:  # noqa: BLE001 - OSError mostly; any failure to open is a bad file
+        _refuse_unopenable(path, exc, "result", "result.h5")
+    try:
+        fmt = res.f.attrs.get("format")
+    except Exception as exc:  # noqa: BLE001 - a damaged superblock or root
+        res.close()
+        raise InputFileError(path, f"is truncated or damaged: its attributes cannot be read "
+                                   f"({_one_line(exc)})") from None
+    fmt = _text(fmt) if fmt is not None else None
+    if fmt == FORMAT:
+        return res
+    res.close()
+    if fmt == CHECKPOINT_FORMAT:
+        raise InputFileError(path, "is a tisim checkpoint, not a result; the run's result is the result.h5 "
+                                   "beside it (a checkpoint continues a run: tisim run --restart)")
+    raise InputFileError(path, f"is an HDF5 file but not a tisim result (format {fmt!r}, expected {FORMAT!r})")
