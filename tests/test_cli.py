@@ -29,7 +29,8 @@ def test_gpu_request_falls_back_to_cpu_with_a_warning():
     if cuda_devices() or any(d.is_gpu for d in vulkan_devices()):
         pytest.skip("this machine has a GPU")
     assert "arch: x64 (asked for gpu)" in r.stdout or "arch: arm64 (asked for gpu)" in r.stdout, r.stdout
-    assert r.stderr.count("RuntimeWarning") == 1 and "no GPU found" in r.stderr and "running on the CPU" in r.stderr, r.stderr
+    assert (r.stderr.count("tisim: warning: ") == 1 and "no GPU found" in r.stderr and "running on the CPU" in r.stderr
+            and "warnings.warn" not in r.stderr), f"one warning line, without its source line: {r.stderr}"
     assert "why: no GPU found (CUDA: none; Vulkan: " in r.stdout, r.stdout
 
 

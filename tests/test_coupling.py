@@ -176,7 +176,8 @@ def test_a_neutrally_buoyant_stone_follows_the_recorded_wave():
               "water_density": 1000.0, "swl": 0.0}
     # the case declares still water; the record given to the model replaces it
     m = StoneModel(stone_options(density=1000.0, forces=forces, flow={"kind": "still"},
-                                 domain={"x": [0.0, 60.0], "z": [-12.0, 5.0]}),
+                                 domain={"x": [0.0, 60.0], "z": [-12.0, 5.0]},
+                                 fill={"region": [[29.0, -6.0], [31.0, -6.0], [31.0, -4.0], [29.0, -4.0]]}),
                    seed=1, flow=rec)
     x0 = np.array([30.0, -5.0])
     u0, w0, *_ = rec.sample_numpy(np.array([x0[0]]), np.array([x0[1]]), 0.0)

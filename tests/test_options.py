@@ -82,7 +82,9 @@ def test_not_toml_and_missing_file():
     with pytest.raises(CaseError) as err:
         load_case("[run\nend_time = 1\n")
     assert err.value.problems[0].startswith("not valid TOML:")
-    with pytest.raises(FileNotFoundError, match="case file not found: no_such_case.toml"):
+    from tisim.errors import InputFileError
+
+    with pytest.raises(InputFileError, match="no_such_case.toml: no such case file or packaged case"):
         load_case("no_such_case.toml")
 
 
