@@ -528,7 +528,7 @@ class Simulation:
 
     # ------------------------------------------------------------------ checkpoint
     def _sim_state(self) -> dict:
-        return dict(kind=self.model.kind, fingerprint=self.case.fingerprint(), case_name=self.case.name,
+        return dict(kind=self.model.kind, fingerprint=self.case.fingerprint(), case_name=self.options.run.name,
                     writers={k: w.state() for k, w in self.writers.items()})
 
     def checkpoint(self, path=None, copy_as: str | None = None) -> Path | None:
@@ -566,9 +566,9 @@ class Simulation:
             raise InputError(f"--restart {checkpoint}: written by an older tisim (no case fingerprint); rerun the case")
         saved = load_case(ck["case_text"])
         if case is not None and case.fingerprint() != fp:
-            raise InputError(f"--restart {checkpoint}: the checkpoint is of case {st.get('case_name', '?')} "
-                             f"(fingerprint {fp}); {case.name} computes something else (fingerprint "
-                             f"{case.fingerprint()}: its model sections or seed differ)")
+            raise InputError(f"--restart {checkpoint}: the checkpoint is of case {st.get('case_name', '?')!r} "
+                             f"(fingerprint {fp}); {case.name} (case {case.options.run.name!r}) computes something "
+                             f"else (fingerprint {case.fingerprint()}: its model sections or seed differ)")
         case = case or saved
         out_dir = Path(out_dir) if out_dir is not None else checkpoint.parent
         check_writable(out_dir)
@@ -576,8 +576,9 @@ class Simulation:
         if result.exists():
             rfp = result_fingerprint(result)
             if rfp != fp:
-                raise InputError(f"--out {out_dir}: its result.h5 belongs to another run (case fingerprint {rfp}), "
-                                 f"not to the checkpoint's ({fp}); continue into the checkpoint's folder or an empty one")
+                raise InputError(f"--out {out_dir}: its result.h5 belongs to another run (fingerprint {rfp}), not "
+                                 f"to the checkpoint's (fingerprint {fp}); continue into the checkpoint's folder or an "
+                                 "empty one")
         elif source.exists() and result_fingerprint(source) == fp:
             shutil.copyfile(source, result)
         scene = Scene(case).build(place=False)
