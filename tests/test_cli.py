@@ -67,3 +67,24 @@ def test_flume_scene_quick_run(tmp_path):
     r = tisim("render", str(tmp_path / "db" / "result.h5"))
     assert r.returncode == 0, r.stderr[-2000:]
     assert len(list((tmp_path / "db" / "replay").glob("frame_*.png"))) >= 3
+
+
+def test_models_import_no_rendering_and_no_cli():
+    """A model never imports rendering or the command line (the run loop's writers draw)."""
+    code = ("import sys, tisim.flume.model, tisim.dem.model, tisim.coupling.coupler, tisim.simulation; "
+            "bad = [m for m in sys.modules if m.startswith(('tisim.render', 'tisim.cli', 'matplotlib'))]; "
+            "print(bad); sys.exit(1 if bad else 0)")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.returncode == 0, f"imported by the models and the loop: {r.stdout} {r.stderr}"
+
+
+def test_an_internal_error_keeps_its_traceback_and_asks_for_a_report(monkeypatch, capsys):
+    import tisim.cli as cli
+
+    def broken(args):
+        raise ZeroDivisionError("a bug")
+
+    monkeypatch.setattr(cli, "cmd_cases", broken)
+    assert cli.main(["cases"]) == 1
+    err = capsys.readouterr().err
+    assert "Traceback" in err and "ZeroDivisionError: a bug" in err and "this is a bug in tisim" in err, err

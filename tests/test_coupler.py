@@ -197,3 +197,79 @@ def test_paper_case_full(tmp_path, record_property):
     assert all(h["outside_record"] == 0 for h in c.history), "every stone stays inside the flow record"
     assert s["x_e_final"] > 1.0 * D, f"recession at SWL by the end: x_e/D = {s['x_e_final'] / D:+.2f}"
     c.release()
+
+
+def _coupled_child(case_file, args, cwd):
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    env = dict(os.environ, PYTHONPATH=str(root) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    return subprocess.Popen([sys.executable, "-m", "tisim.cli", "run", *([str(case_file)] if case_file else []), *args],
+                            cwd=cwd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def _interrupt_when(p, marker: str, lines: list) -> int:
+    """Read the child's log until ``marker`` appears, then send SIGINT; its exit status."""
+    import signal
+
+    for line in p.stderr:
+        lines.append(line)
+        if marker in line:
+            p.send_signal(signal.SIGINT)
+            break
+    out, err = p.communicate(timeout=600)
+    lines.append(err)
+    return p.returncode
+
+
+def _continue_and_compare(out, want_pos, what):
+    from tisim.cli import main
+
+    assert main(["run", "--restart", str(out / "checkpoint.h5")]) == 0, f"{what}: --restart failed"
+    with h5py.File(out / "result.h5", "r") as f:
+        assert f.attrs["status"] == "finished", f.attrs["status"]
+        pos = f["stages/2/states/pos"][-1]
+        assert f["stages/2/waves/x_e"].shape == (1,), "the interrupted wave is not counted twice"
+    assert np.array_equal(pos, want_pos), (
+        f"{what}: the continued run's final section differs from the uninterrupted run's by "
+        f"{np.abs(pos - want_pos).max():.3g} m")
+
+
+def test_sigint_in_the_second_stage_continues_to_the_same_section(run, tmp_path):
+    """A coupled run in its second stage (continued in a child from the stage's checkpoint)
+    gets SIGINT during its DEM wave: exit 130, result ``interrupted``, the checkpoint of the last
+    phase kept; ``tisim run --restart`` then ends on the uninterrupted run's section, bit for bit."""
+    out = tmp_path / "int"
+    p = _coupled_child(None, ["--restart", str(run["out"] / "checkpoint_stage2.h5"), "--out", str(out)], tmp_path)
+    log = []
+    code = _interrupt_when(p, "staggered coupling of the flume", log)  # the run loop has begun
+    text = "".join(log)
+    assert code == 130, f"exit status {code} after SIGINT (expected 130):\n{text}"
+    assert "Traceback" not in text and "continue with: tisim run --restart" in text, text
+    with h5py.File(out / "result.h5", "r") as f:
+        assert f.attrs["status"] == "interrupted" and "SIGINT" in f.attrs["message"], dict(f.attrs)
+    _continue_and_compare(out, run["final"]["pos"], "SIGINT during stage 2's DEM wave")
+
+
+@pytest.mark.slow
+def test_sigint_in_the_second_flume_stage_of_a_fresh_run(run, tmp_path):
+    """The whole case from the start in a child, SIGINT as its second flume stage begins (inside a
+    phase: the partial flume run is dropped); --restart repeats stage 2 from the checkpoint of
+    stage 1's end and reaches the uninterrupted run's final section, bit for bit (~3 min)."""
+    from tisim.options import to_toml
+
+    case = tmp_path / "short.toml"
+    case.write_text(to_toml(load_case("revetment", quick=True, overrides=SHORT).options))
+    out = tmp_path / "fresh"
+    p = _coupled_child(case, ["--out", str(out)], tmp_path)
+    log = []
+    code = _interrupt_when(p, "stage 2 flume: period 1", log)
+    text = "".join(log)
+    assert code == 130, f"exit status {code} after SIGINT (expected 130):\n{text}"
+    with h5py.File(out / "result.h5", "r") as f:
+        assert f.attrs["status"] == "interrupted" and "stage 2's flume run" in f.attrs["message"], dict(f.attrs)
+        assert "stages/2" not in f, "the interrupted flume stage wrote nothing"
+    _continue_and_compare(out, run["final"]["pos"], "SIGINT in stage 2's flume run")

@@ -367,8 +367,8 @@ class Simulation:
         self._wall0 = _time.perf_counter()
         self._started = True
         if self.phased:
-            if self.out_dir is not None and not self._restarted:
-                self.checkpoint()   # the packed section: a restart need not pack again
+            if self.out_dir is not None:
+                self.checkpoint()   # a phase boundary (the packed section, or the state continued from)
         elif not self._restarted:
             self._fire(force_all=True)
 
