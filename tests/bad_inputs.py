@@ -148,7 +148,14 @@ def cases() -> list[Case]:
              ("run", "{d}/cases/good.toml"), 2, ("runs/default", "already holds a result")),
         Case("restart: checkpoint into another case's result", "--restart of A's checkpoint --out B's folder",
              ("run", "--restart", "{d}/runA/checkpoint.h5", "--out", "{d}/runB"), 2,
-             ("--out", "runB", "belongs to another run")),
+             ("--out", "runB", "belongs to another case")),
+        Case("restart: another run of the same case", "--restart of A's checkpoint --out C's folder (same case, another run)",
+             ("run", "--restart", "{d}/runA/checkpoint.h5", "--out", "{d}/runC"), 2,
+             ("--out", "runC", "another run of the same case")),
+        Case("restart: older than its result", "--restart of a checkpoint its own result went past",
+             ("run", "--restart", "{d}/runD/older.h5"), 2, ("older.h5", "went further", "--overwrite")),
+        Case("restart: --quick without a case", "--quick with --restart and no case named",
+             ("run", "--quick", "--restart", "{d}/runA/checkpoint.h5"), 2, ("--quick with --restart",)),
         Case("restart: other case named", "--restart of a stone-case checkpoint naming dam_break",
              ("run", "dam_break", "--restart", "{d}/runA/checkpoint.h5"), 2,
              ("--restart", "checkpoint.h5", "dam_break", "computes something else")),
@@ -236,10 +243,15 @@ def prepare(d: Path):
     from tisim.simulation import Simulation
 
     d = Path(d)
-    for name, seed in (("runA", 3), ("runB", 4)):
+    for name, seed in (("runA", 3), ("runB", 4), ("runC", 3)):  # runC: another run of runA's case
         if not (d / name / "result.h5").exists():
             text = STONES.replace("seed = 3", f"seed = {seed}")
             Simulation(Scene.from_case(text).build(), d / name, log=lambda m: None).run()
+    if not (d / "runD" / "older.h5").exists():  # runD went on past the checkpoint kept as older.h5
+        half = STONES.replace("end_time = 0.1", "end_time = 0.05")
+        Simulation(Scene.from_case(half).build(), d / "runD", log=lambda m: None).run()
+        shutil.copyfile(d / "runD" / "checkpoint.h5", d / "runD" / "older.h5")
+        Simulation.restart(d / "runD" / "checkpoint.h5", log=lambda m: None).run(end_time=0.1)
     cases_dir = d / "cases"
     cases_dir.mkdir(exist_ok=True)
     for k, (scene, over) in CASE_FILES.items():
@@ -313,6 +325,7 @@ class Outcome:
         text = " ".join(ln.strip() for ln in lines)
         text = re.sub(r"\d+ of its \d+ bytes", "N of its M bytes", text)
         text = re.sub(r"fingerprint [0-9a-f]{16}", "fingerprint <hex>", text)
+        text = re.sub(r"(run|is) [0-9a-f]{16}\b", r"\1 <id>", text)
         text = re.sub(r"\(format '[^']*', ", "(format '...', ", text)
         text = re.sub(r"HDF5 cannot open it \([^)]*\)", "HDF5 cannot open it (...)", text)
         return text
@@ -346,8 +359,9 @@ def table(outcomes: list[Outcome], d: Path) -> str:
             "suite runs (`tests/test_bad_inputs.py`, which fails when this file is not current); do not edit by\n"
             "hand.  Every case is refused before anything is allocated, with exit status 2 and one message\n"
             "on stderr that names the key, file or option, and changes no file in the folder it was run in\n"
-            "(SHA-256 of every file before and after).  `<dir>` is the prepared folder: two finished stone\n"
-            "runs (`runA`, `runB`: the same case with seeds 3 and 4), case files with one mistake each\n"
+            "(SHA-256 of every file before and after).  `<dir>` is the prepared folder: finished stone runs\n"
+            "(`runA`, `runB`: one case with seeds 3 and 4; `runC`: another run of runA's case; `runD`: a run\n"
+            "continued past the checkpoint kept as `older.h5`), case files with one mistake each\n"
             "(`cases/`), damaged copies of runA's files (`damaged/`) and other files (`files/`).\n"
             "Signals (SIGINT, SIGTERM) and a run stopped by its wall-clock limit are tested in the same\n"
             "suite with a child process; their answers are listed below the table.\n\n"

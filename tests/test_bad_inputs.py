@@ -145,10 +145,13 @@ def test_overwrite_replaces_the_earlier_run(tmp_path, capsys):
     (out / "frames").mkdir(exist_ok=True)
     (out / "frames" / "frame_00099.png").write_bytes(b"old")
     (out / "notes.txt").write_text("mine")
+    (out / "frames" / "my_sketch.svg").write_text("<svg/>")
+    (out / "animation.py").write_text("# mine")
     assert main(["run", str(case), "--out", str(out)]) == 2, "a second run into the folder is refused"
     assert main(["run", str(case), "--out", str(out), "--overwrite"]) == 0
     assert not (out / "frames" / "frame_00099.png").exists(), "the earlier run's frames are removed"
-    assert (out / "notes.txt").read_text() == "mine", "files tisim did not write are left alone"
+    for mine in ("notes.txt", "frames/my_sketch.svg", "animation.py"):
+        assert (out / mine).exists(), f"{mine}: files tisim did not write are left alone"
     with open_results(out / "result.h5") as res:
         assert res.status == "finished" and len(res.attrs("restarts") if "restarts" in res else {}) == 0
 
@@ -166,3 +169,30 @@ def test_wave_theory_warnings_are_kept_in_the_result(tmp_path):
     with open_results(tmp_path / "w" / "result.h5") as res:
         kept = res.attrs()["warnings"]
     assert "exceeds the breaking limit" in str(kept), f"the warning is in result.h5: {kept!r}"
+
+
+def test_a_continued_case_writes_at_its_own_output_times(tmp_path):
+    """tisim run CASE --restart CK: CASE's [output] applies from the checkpoint on (here snapshots
+    every 0.01 s instead of 0.05 s), the run's earlier rows are kept."""
+    from tisim.case import load_case
+    from tisim.scene import Scene
+    from tisim.simulation import Simulation
+
+    half = bi.STONES.replace("end_time = 0.1", "end_time = 0.05")
+    Simulation(Scene.from_case(half).build(), tmp_path / "r", log=lambda m: None).run()
+    finer = load_case(bi.STONES.replace("state_every = 0.05", "state_every = 0.01"))
+    Simulation.restart(tmp_path / "r" / "checkpoint.h5", case=finer, log=lambda m: None).run()
+    with open_results(tmp_path / "r" / "result.h5") as res:
+        t = res.times("stones/snapshots")
+    assert np.allclose(t, [0.0, 0.05, 0.06, 0.07, 0.08, 0.09, 0.1]), f"snapshot times {t}"
+
+
+def test_a_checkpoint_of_another_precision_is_refused(tmp_path):
+    """A float64 checkpoint continued in float32 is another computation: refused (exit 2)."""
+    from tisim.scene import Scene
+    from tisim.simulation import Simulation
+
+    Simulation(Scene.from_case(bi.STONES).build(), tmp_path / "r", log=lambda m: None).run()
+    p = _child(["--precision", "32", "run", "--restart", str(tmp_path / "r" / "checkpoint.h5")], tmp_path)
+    out, err = p.communicate(timeout=120)
+    assert p.returncode == 2 and "written in float64; this run is float32" in err, (p.returncode, err)

@@ -71,7 +71,8 @@ def test_flume_scene_quick_run(tmp_path):
 
 def test_models_import_no_rendering_and_no_cli():
     """A model never imports rendering or the command line (the run loop's writers draw)."""
-    code = ("import sys, tisim.flume.model, tisim.dem.model, tisim.coupling.coupler, tisim.simulation; "
+    code = ("import sys, tisim.flume.model, tisim.dem.model, tisim.dem.packing, tisim.coupling.coupler, "
+            "tisim.simulation; "
             "bad = [m for m in sys.modules if m.startswith(('tisim.render', 'tisim.cli', 'matplotlib'))]; "
             "print(bad); sys.exit(1 if bad else 0)")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)

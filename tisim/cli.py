@@ -43,12 +43,16 @@ def _one_line_warnings():
 
 def cmd_run(args) -> int:
     from .case import load_case
+    from .errors import InputError
     from .io.folders import claim_output_folder
     from .scene import Scene
     from .simulation import Simulation
 
     cmdline = "tisim " + " ".join(shlex.quote(a) for a in sys.argv[1:])
     if args.restart:
+        if args.quick and not args.case:
+            raise InputError("--quick with --restart: the checkpoint holds the case as it was run (quick or not); "
+                             "name the case to continue with instead (tisim run CASE --quick --restart CHECKPOINT)")
         case = load_case(args.case, quick=args.quick) if args.case else None
         if case is not None:
             _check_quick(case, args)
@@ -56,7 +60,7 @@ def cmd_run(args) -> int:
 
         load_checkpoint(args.restart)  # verified before Taichi starts (refused: one line, nothing changed)
         info = _init(args)
-        sim = Simulation.restart(args.restart, args.out, case=case, command_line=cmdline)
+        sim = Simulation.restart(args.restart, args.out, case=case, command_line=cmdline, overwrite=args.overwrite)
         out = sim.out_dir
         print(f"[tisim] continuing {args.restart} on {info.arch}, float{info.precision}; output in {out}",
               file=sys.stderr)

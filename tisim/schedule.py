@@ -17,10 +17,15 @@ class Schedule(ABC):
         """True when the event falls at this time/step/wall time (and move to the next one)."""
 
     def state(self) -> dict:
-        return dict(self.__dict__)
+        return dict(self.__dict__, kind=type(self).__name__)
 
-    def load(self, state: dict):
-        self.__dict__.update(state)
+    def load(self, state: dict, time: float = 0.0):
+        """Continue from a saved state.  The interval is this schedule's own (a continued run may
+        write at other times); the counters are taken over where the interval is the saved one,
+        and worked out from ``time`` [s] otherwise."""
+        self.__dict__.update({k: v for k, v in state.items() if k in self._counters})
+
+    _counters: tuple = ()
 
 
 class EveryTime(Schedule):
@@ -34,6 +39,13 @@ class EveryTime(Schedule):
 
     def next_time(self) -> float:
         return self.start + self.k * self.interval
+
+    def load(self, state, time=0.0):
+        if state.get("interval") == self.interval and state.get("start") == self.start:
+            self.k = int(state["k"])
+        else:  # the first event after ``time``
+            tol = 1e-9 * max(1.0, abs(time)) + 1e-12
+            self.k = max(0, math.floor((time + tol - self.start) / self.interval) + 1)
 
     def due(self, time, step, wall):
         tol = 1e-9 * max(1.0, abs(time)) + 1e-12
@@ -59,6 +71,9 @@ class EveryWall(Schedule):
         self.interval = float(interval)
         self.last = 0.0
 
+    def load(self, state, time=0.0):
+        self.last = 0.0  # wall time counts from the continued run's start
+
     def due(self, time, step, wall):
         if wall - self.last >= self.interval:
             self.last = wall
@@ -72,6 +87,10 @@ class AtTimes(Schedule):
     def __init__(self, times):
         self.times = sorted(float(t) for t in times)
         self.k = 0
+
+    def load(self, state, time=0.0):
+        tol = 1e-9 * max(1.0, abs(time)) + 1e-12
+        self.k = sum(1 for t in self.times if t <= time + tol)
 
     def next_time(self):
         return self.times[self.k] if self.k < len(self.times) else math.inf

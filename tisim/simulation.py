@@ -30,6 +30,8 @@ from __future__ import annotations
 import math
 import shutil
 import signal
+import traceback
+import uuid
 import sys
 import threading
 import time as _time
@@ -38,7 +40,7 @@ from pathlib import Path
 
 from .errors import InputError, RunInterrupted
 from .io.checkpoint import load_checkpoint, save_checkpoint
-from .io.folders import check_writable, claim_output_folder, clear_previous_run, result_fingerprint
+from .io.folders import check_writable, claim_output_folder, clear_previous_run
 from .io.provenance import provenance
 from .io.results import ResultsWriter
 from .options import to_toml
@@ -187,6 +189,9 @@ class Simulation:
         self.writers = {} if self.phased else default_writers(self)
         self._t_end = self.options.run.end_time
         self._stopper = None
+        self.run_id = uuid.uuid4().hex[:16]   # one run: kept by its continuations, written into result and checkpoints
+        self._checkpoint_written = False
+        self._continued_from: Path | None = None
         self._wall0 = _time.perf_counter()
 
     # ------------------------------------------------------------------ properties
@@ -248,9 +253,16 @@ class Simulation:
             self.writer = ResultsWriter(self.result_path, mode="a")
             if self.phased:
                 self.model.truncate_results(self.writer)
+                for p in self.out_dir.glob("checkpoint_stage*.h5"):  # copies of stages dropped above
+                    k = p.stem.removeprefix("checkpoint_stage")
+                    if k.isdigit() and int(k) > self.model.stage:
+                        p.unlink()
             else:
                 self.writer.truncate_after(self.time)
-            self.writer.set_attrs("/", status="running", message="")
+            self.writer.set_attrs("/", status="running", message="", steps_reached=self.steps)
+            for stale in ("failed_time", "failed_step"):
+                if stale in self.writer.f.attrs:
+                    del self.writer.f.attrs[stale]
             self.writer.set_attrs("restarts", **{f"at_{self.steps}": self.time})
         else:
             if self.overwrite:
@@ -259,6 +271,7 @@ class Simulation:
             self.writer.set_attrs("provenance", **provenance(self.case, self.command_line))
             self.writer.set_attrs("/", time_units="s", length_units="m", kind=self.model.kind,
                                   name=self.options.run.name, case_fingerprint=self.case.fingerprint(),
+                                  run_id=self.run_id,
                                   coordinates="x horizontal toward the shore, z up from SWL; per metre width")
             if self.phased:
                 self.model.write_static(self.writer)
@@ -371,6 +384,8 @@ class Simulation:
                 self.checkpoint()   # a phase boundary (the packed section, or the state continued from)
         elif not self._restarted:
             self._fire(force_all=True)
+        elif "probes" in self.writers:  # the first probe time after the restart is interpolated as before
+            self.writers["probes"].previous = (self.time, self.writers["probes"].probes.read(self.model))
 
     def _done(self) -> bool:
         if self.phased:
@@ -386,7 +401,9 @@ class Simulation:
         if self._done():
             return "finished", ""
         if r.max_steps and not self.phased and self.steps >= r.max_steps:
-            return "stopped", f"stopped at run.max_steps = {r.max_steps} (t = {self.time:.6g} s)"
+            return "stopped", (f"stopped at run.max_steps = {r.max_steps} (t = {self.time:.6g} s); to go on, raise "
+                               "run.max_steps (it counts every step of the run) and continue with "
+                               "`tisim run CASE --restart CHECKPOINT`")
         if r.wall_limit and _time.perf_counter() - t_run0 >= r.wall_limit:
             return "stopped", f"stopped at run.wall_limit = {r.wall_limit:g} s of wall time (t = {self.time:.6g} s)"
         return None
@@ -449,7 +466,10 @@ class Simulation:
                 raise
             finally:
                 self._stopper = None
-        summary = self._finish(status, message, stopper.received)
+                if self.phased:
+                    self.model.should_stop = lambda: False
+            # still under the handler: a signal now leaves the status written and skips nothing
+            summary = self._finish(status, message, stopper.received)
         self.log(f"{status} at t = {self.time:.6g} s after {self.steps} {'phases' if self.phased else 'steps'}: "
                  f"run {self.wall_run:.2f} s wall, compile {self.wall_compile:.2f} s"
                  + (f" ({message})" if message else "")
@@ -485,13 +505,19 @@ class Simulation:
         if self.phased and status == "finished":
             self.model.end_run()
         command = self.continue_command() if status in ("interrupted", "stopped") else ""
-        if command and self.phased and not (self.checkpoint_path and self.checkpoint_path.exists()):
-            command, message = "", message + "; no checkpoint yet (stopped before the first phase ended): run again"
+        if "run.max_steps" in message:
+            command = ""
+        elif command and not self._checkpoint_written:
+            if self._continued_from is not None:
+                command = f"tisim run --restart {self._continued_from}"
+            else:
+                command, message = "", (message + "; no checkpoint was written before the stop: run the case again "
+                                        "(with --overwrite into this folder)")
         if self.writer is not None:
             self.writer.set_attrs("run", steps=self.steps, time=self.time, wall_run=self.wall_run,
                                   wall_compile=self.wall_compile, wall_prepare=self.wall_prepare,
                                   frames=len(self.frames))
-            self.writer.set_attrs("/", time_reached=self.time, continue_command=command,
+            self.writer.set_attrs("/", time_reached=self.time, steps_reached=self.steps, continue_command=command,
                                   warnings=self._model_warnings())
             if details:
                 self.writer.set_attrs("summary", **details)
@@ -506,7 +532,8 @@ class Simulation:
             try:
                 final_outputs(self.model.kind, self.out_dir, self.result_path, self.options.run.name)
             except Exception as exc:  # noqa: BLE001 - a plot must not lose the run
-                self.log(f"figures not written: {exc}")
+                self.log(f"figures not written: {exc} (a bug in tisim; its traceback follows)\n"
+                         + traceback.format_exc())
             if details:
                 details["timings"]["output"] += _time.perf_counter() - t0
                 import json
@@ -522,13 +549,17 @@ class Simulation:
             try:
                 anim = write_animation(self.frames, self.out_dir / f"animation.{kind}")
             except Exception as exc:  # noqa: BLE001 - an encoder problem must not lose the run
-                self.log(f"animation not written: {exc}")
+                self.log(f"animation not written: {exc}\n" + traceback.format_exc())
         return RunSummary(status, self.time, self.steps, self.wall_run, self.wall_compile, self.wall_prepare,
                           self.out_dir, self.result_path, self.frames, anim, message, signum, details, command)
 
     # ------------------------------------------------------------------ checkpoint
     def _sim_state(self) -> dict:
+        from . import runtime
+
         return dict(kind=self.model.kind, fingerprint=self.case.fingerprint(), case_name=self.options.run.name,
+                    run_id=self.run_id, steps=self.steps, time=self.time, precision=runtime.info().precision,
+                    arch=runtime.info().arch,
                     writers={k: w.state() for k, w in self.writers.items()})
 
     def checkpoint(self, path=None, copy_as: str | None = None) -> Path | None:
@@ -537,6 +568,8 @@ class Simulation:
         path = path or self.checkpoint_path
         if path is None:
             return None
+        if "probes" in self.writers and self.writer is not None:
+            self.writers["probes"].flush(self)  # every sample up to the checkpoint is on disk with it
         models, own = self.scene.state_dicts()
         state = self._sim_state()
         state["model"] = own
@@ -544,10 +577,15 @@ class Simulation:
         path = save_checkpoint(path, models, state, to_toml(self.options))
         if copy_as:
             shutil.copyfile(path, Path(path).with_name(copy_as))
+        if self.writer is not None:  # how far the result's rows go, for a later restart's check
+            self.writer.set_attrs("/", checkpoint_steps=self.steps, checkpoint_time=self.time)
+        if Path(path) == self.checkpoint_path:
+            self._checkpoint_written = True
         return path
 
     @classmethod
-    def restart(cls, checkpoint, out_dir=None, *, case=None, log=None, command_line=None) -> "Simulation":
+    def restart(cls, checkpoint, out_dir=None, *, case=None, log=None, command_line=None,
+                overwrite: bool = False) -> "Simulation":
         """Continue a run from a checkpoint (verified first).
 
         ``out_dir`` (default: the checkpoint's folder) receives the continued results: its
@@ -555,7 +593,9 @@ class Simulation:
         copy of the result beside the checkpoint.  ``case`` (a :class:`~tisim.case.Case`,
         optional) replaces the checkpoint's run and output settings (e.g. a later
         ``run.end_time``); its model sections and seed must be the checkpoint's
-        (:meth:`~tisim.case.Case.fingerprint`), else :class:`~tisim.errors.InputError`."""
+        (:meth:`~tisim.case.Case.fingerprint`), else :class:`~tisim.errors.InputError`.  A result
+        of another run, or one that went further than the checkpoint (a later stage, later rows),
+        is refused unless ``overwrite=True`` (its later rows are then dropped)."""
         from .case import load_case
 
         checkpoint = Path(checkpoint)
@@ -570,21 +610,60 @@ class Simulation:
                              f"(fingerprint {fp}); {case.name} (case {case.options.run.name!r}) computes something "
                              f"else (fingerprint {case.fingerprint()}: its model sections or seed differ)")
         case = case or saved
+        from . import runtime
+
+        prec = runtime.ensure_init().precision
+        if st.get("precision", prec) != prec:
+            raise InputError(f"--restart {checkpoint}: written in float{st['precision']}; this run is float{prec} "
+                             f"(continue with --precision {st['precision']}: another precision is another computation)")
         out_dir = Path(out_dir) if out_dir is not None else checkpoint.parent
         check_writable(out_dir)
         result, source = out_dir / "result.h5", checkpoint.parent / "result.h5"
+        copy_from = None
         if result.exists():
-            rfp = result_fingerprint(result)
-            if rfp != fp:
-                raise InputError(f"--out {out_dir}: its result.h5 belongs to another run (fingerprint {rfp}), not "
-                                 f"to the checkpoint's (fingerprint {fp}); continue into the checkpoint's folder or an "
-                                 "empty one")
-        elif source.exists() and result_fingerprint(source) == fp:
-            shutil.copyfile(source, result)
+            _check_result_continues(result, st, checkpoint, overwrite)
+        elif source.exists() and source.resolve() != result.resolve():
+            try:
+                _check_result_continues(source, st, checkpoint, overwrite=True)
+                copy_from = source
+            except InputError:
+                pass  # not this run's result: the continued run starts a result of its own
         scene = Scene(case).build(place=False)
-        scene.load_state_dicts(ck["models"], st.get("model"), result if result.exists() else None)
+        reading = result if result.exists() else copy_from
+        scene.load_state_dicts(ck["models"], st.get("model"), reading)
+        if copy_from is not None:
+            shutil.copyfile(copy_from, result)
         sim = cls(scene, out_dir, log=log, command_line=command_line, _restart=True)
+        sim.run_id = st.get("run_id", sim.run_id)
+        sim._continued_from = checkpoint
         for k, v in st["writers"].items():
             if k in sim.writers:
-                sim.writers[k].load(v)
+                sim.writers[k].load(v, sim.time)
         return sim
+
+
+def _check_result_continues(result: Path, st: dict, checkpoint: Path, overwrite: bool):
+    """Refuse to continue the run of checkpoint state ``st`` into ``result`` when the result is
+    damaged, of another case or another run, or (without ``overwrite``) holds later progress."""
+    from .io.results import open_results
+
+    with open_results(result) as res:  # damaged, locked or foreign files: InputFileError
+        a = res.attrs()
+    fp, rfp = st.get("fingerprint"), a.get("case_fingerprint")
+    rfp = None if rfp is None else str(rfp)
+    if rfp != fp:
+        raise InputError(f"--out {result.parent}: its result.h5 belongs to another case (fingerprint {rfp}), not to "
+                         f"the checkpoint's (fingerprint {fp}); continue into the checkpoint's folder or an empty one")
+    rid = a.get("run_id")
+    if rid is not None and st.get("run_id") is not None and str(rid) != st["run_id"]:
+        raise InputError(f"--out {result.parent}: its result.h5 is another run of the same case (run {rid}, the "
+                         f"checkpoint's is {st['run_id']}); its rows would not join up: continue into the "
+                         "checkpoint's folder or an empty one")
+    # how far the result went; a failed run's rows after its last checkpoint are the failure's
+    # and are dropped by the restart as usual
+    marks = ("checkpoint_steps",) if str(a.get("status")) == "failed" else ("steps_reached", "checkpoint_steps")
+    done = max([int(a[k]) for k in marks if k in a] + [0])
+    if done > int(st.get("steps", 0)) and not overwrite:
+        raise InputError(f"--restart {checkpoint}: {result} went further (step {done}) than the checkpoint "
+                         f"(step {st.get('steps', 0)}, t = {float(st.get('time', 0.0)):.6g} s); continuing would drop "
+                         "the later rows: continue into an empty --out to branch off, or give --overwrite to drop them")

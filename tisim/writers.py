@@ -46,9 +46,12 @@ class Writer:
     def state(self) -> list:
         return [s.state() for s in self.schedules]
 
-    def load(self, state: list):
-        for s, st in zip(self.schedules, state or []):
-            s.load(st)
+    def load(self, state: list, time: float = 0.0):
+        """Counters from a checkpoint onto this writer's own schedules (built from the continued
+        case's options: a schedule of another kind or interval starts from ``time``)."""
+        saved = {st.get("kind"): st for st in (state or [])}
+        for s in self.schedules:
+            s.load(saved.get(type(s).__name__, {}), time)
 
 
 def _adapter(model):
@@ -78,8 +81,8 @@ class SnapshotWriter(Writer):
     def state(self):
         return dict(schedules=super().state(), last_step=self.last_step)
 
-    def load(self, state):
-        super().load(state["schedules"])
+    def load(self, state, time=0.0):
+        super().load(state["schedules"], time)
         self.last_step = state["last_step"]
 
 
@@ -103,8 +106,8 @@ class DiagnosticsWriter(Writer):
     def state(self):
         return dict(schedules=super().state(), last_step=self.last_step)
 
-    def load(self, state):
-        super().load(state["schedules"])
+    def load(self, state, time=0.0):
+        super().load(state["schedules"], time)
         self.last_step = state["last_step"]
 
 
@@ -150,10 +153,10 @@ class ProbeWriter(Writer):
     def state(self):
         return dict(schedules=super().state(), last_step=self.last_step)
 
-    def load(self, state):
-        super().load(state["schedules"])
+    def load(self, state, time=0.0):
+        super().load(state["schedules"], time)
         self.last_step = state["last_step"]
-        self.previous = None
+        self.previous = None  # set by the simulation from the restored state (see Simulation.start)
 
 
 class FrameWriter(Writer):
@@ -188,8 +191,8 @@ class FrameWriter(Writer):
         return dict(schedules=super().state(), index=self.index, frames=[str(p) for p in self.frames],
                     view=list(self.view) if self.view is not None else None)
 
-    def load(self, state):
-        super().load(state["schedules"])
+    def load(self, state, time=0.0):
+        super().load(state["schedules"], time)
         self.index = state["index"]
         self.frames = [Path(p) for p in state["frames"] if Path(p).exists()]
         self.view = tuple(state["view"]) if state.get("view") else None
@@ -207,12 +210,6 @@ class CheckpointWriter(Writer):
 
     def write(self, sim, final=False):
         sim.checkpoint()
-
-    def load(self, state):
-        super().load(state)
-        if self.wall is not None:
-            self.wall.last = 0.0  # wall time counts from the continued run's start
-
 
 def default_writers(sim) -> dict:
     """The writers a case's ``[output]`` (and the flume's probes) ask for."""

@@ -504,6 +504,10 @@ class StaggeredCoupler:
             self.profile0 = f["section/initial_profile"][...]
             self.bed = f["section/bed"][...]
             if own["has_record"] and self.stage > 0:
+                if f"stages/{self.stage}" not in f:
+                    raise InputFileError(result_path, f"holds no stage {self.stage}, which the checkpoint continues "
+                                         "(its rows were dropped by a later restart from an earlier stage); "
+                                         "continue from that restart's checkpoint.h5")
                 g = f[f"stages/{self.stage}"]
                 self.record = FlowRecord.from_hdf5(g["record"])
                 self.stage_profile0 = g["profile_before"][...]

@@ -48,7 +48,10 @@ def run_seed(case: str, seed: int, quick: bool, threads: int | None, out: str | 
     sim = Simulation(Scene(load_case(case, quick=quick, overrides=over)).build(), out, log=lambda m: None)
     c = sim.model
     t0 = time.perf_counter()
-    s = sim.run().details
+    summary = sim.run()
+    if summary.status != "finished":
+        raise RuntimeError(f"seed {seed}: the run ended {summary.status} ({summary.message}); no row for it")
+    s = summary.details
     D = s["diameter"]
     sections = [st["section"] for st in c.stage_log]
     d = c.profile() - c.profile0

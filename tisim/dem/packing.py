@@ -11,7 +11,7 @@ from __future__ import annotations
 import time as _time
 
 import numpy as np
-from matplotlib.path import Path as _MplPath
+import shapely
 
 from ..options import GuardOptions
 from .walls import distance_to_polyline
@@ -41,7 +41,7 @@ def lattice_points(polygon, spacing: float, lattice: str, margin: float) -> np.n
     if len(pts) == 0:
         return pts
     closed = np.vstack([poly, poly[:1]])
-    inside = _MplPath(closed).contains_points(pts)
+    inside = shapely.contains_xy(shapely.Polygon(poly), pts[:, 0], pts[:, 1])
     far = distance_to_polyline(closed, pts[:, 0], pts[:, 1]) >= margin - 1e-12
     return pts[inside & far]
 

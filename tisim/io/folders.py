@@ -8,7 +8,6 @@ tisim's own files), once the new run is about to write.
 from __future__ import annotations
 
 import os
-import shutil
 import tempfile
 from pathlib import Path
 
@@ -16,9 +15,9 @@ import h5py
 
 from ..errors import InputError
 
-OWN_FILES = ("result.h5", "checkpoint.h5", "checkpoint.h5.tmp")
-OWN_GLOBS = ("checkpoint_stage*.h5", "animation.*", "fig5_stage*.png", "profiles.png", "x_e.png", "evolution.gif",
-             "porosity.png", "gauges.png")
+OWN_FILES = ("result.h5", "checkpoint.h5", "checkpoint.h5.tmp", "animation.gif", "animation.mp4", "profiles.png",
+             "x_e.png", "evolution.gif", "porosity.png", "gauges.png")
+OWN_GLOBS = ("checkpoint_stage*.h5", "fig5_stage*.png", "frames/frame_*.png")
 
 
 def _result_summary(path: Path) -> str:
@@ -74,19 +73,29 @@ def claim_output_folder(out, overwrite: bool = False, restart: bool = False) -> 
         raise InputError(f"--out {out}: the folder already holds a result ({_result_summary(result)}); choose another "
                          f"--out, continue it with `tisim run --restart {out / 'checkpoint.h5'}`, or replace it with "
                          f"--overwrite")
+    if not restart and result.exists() and overwrite:
+        from .results import open_results
+
+        with open_results(result) as res:  # a damaged or foreign result.h5, or one a run still writes: refused
+            status = res.status
+        if status == "running":
+            raise InputError(f"--out {out}: its result.h5 says status running (a run still going, or one killed "
+                             "without a word); --overwrite will not replace it: stop that run, or remove the file "
+                             "yourself if it is dead")
     return out
 
 
 def clear_previous_run(out: Path):
-    """Remove what an earlier run wrote into ``out`` (its result, checkpoints, frames, figures)."""
+    """Remove what an earlier run wrote into ``out`` (its result, checkpoints, frames, figures:
+    tisim's own file names only; anything else in the folder stays)."""
     for name in OWN_FILES:
         p = out / name
-        if p.exists():
+        if p.is_file():
             p.unlink()
     for pattern in OWN_GLOBS:
         for p in out.glob(pattern):
             if p.is_file():
                 p.unlink()
     frames = out / "frames"
-    if frames.is_dir():
-        shutil.rmtree(frames)
+    if frames.is_dir() and not any(frames.iterdir()):
+        frames.rmdir()
