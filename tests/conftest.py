@@ -7,6 +7,14 @@ sys.path.insert(0, os.path.dirname(__file__))
 
 
 @pytest.fixture(scope="session", autouse=True)
+def section_cache(tmp_path_factory):
+    """Packed sections cached for this session only (child processes inherit it): a test never
+    reads a section packed by another session or by the user's runs."""
+    os.environ["TISIM_CACHE_DIR"] = str(tmp_path_factory.mktemp("section_cache"))
+    return os.environ["TISIM_CACHE_DIR"]
+
+
+@pytest.fixture(scope="session", autouse=True)
 def taichi_cpu():
     """One Taichi start for the whole session: CPU, float64 (the package default)."""
     import tisim

@@ -610,6 +610,7 @@ class StoneModel:
         self.rng = np.random.default_rng(seed)
         self.seed = seed
         self.flow = flow
+        self.flow_given = flow is not None  # a flow from outside the case: its packing is not cached
         self.dt = options.time_step()
         self.dt_crit = _critical_dt(options)
         self.skin = options.integration.skin * options.max_diameter
@@ -668,11 +669,13 @@ class StoneModel:
         return self
 
     def prepare(self, log=None):
-        """Gravity deposition of ``[stones.settle]``: settle, trim, settle again."""
+        """Gravity deposition of ``[stones.settle]``: settle, trim, settle again (or the same
+        section from the cache of packed sections, :mod:`tisim.dem.section_cache`)."""
         from .packing import prepare_section
+        from .section_cache import prepare_cached
 
         if self.options.settle is not None:
-            prepare_section(self, log=log)
+            prepare_cached(self, prepare_section, log=log)
         return self
 
     def _make_flow(self):
