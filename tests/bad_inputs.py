@@ -28,6 +28,9 @@ from pathlib import Path
 import numpy as np
 import tomli_w
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from helpers import merge  # noqa: E402
+
 ROOT = Path(__file__).resolve().parents[1]
 DOC = ROOT / "docs" / "bad_inputs.md"
 SCENES = ROOT / "tisim" / "scenes"
@@ -59,20 +62,10 @@ class Case:
     names: tuple = ()
 
 
-def _merge(base, over):
-    out = copy.deepcopy(base)
-    for k, v in over.items():
-        if isinstance(v, dict) and isinstance(out.get(k), dict):
-            out[k] = _merge(out[k], v)
-        else:
-            out[k] = copy.deepcopy(v)
-    return out
-
-
 def variant(scene: str, over: dict) -> str:
     """A packaged case (or the small stone case) with ``over`` merged in, as TOML text."""
     data = tomllib.loads(STONES if scene == "stones" else (SCENES / f"{scene}.toml").read_text())
-    return tomli_w.dumps(_merge(data, over))
+    return tomli_w.dumps(merge(data, over))
 
 
 SQUARE = [[4.0, 0.0], [6.0, 0.0], [6.0, 2.6], [4.0, 2.6]]

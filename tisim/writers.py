@@ -54,6 +54,21 @@ class Writer:
             s.load(saved.get(type(s).__name__, {}), time)
 
 
+class _OncePerStep(Writer):
+    """A writer that writes at most once per step (``last_step`` goes into checkpoints)."""
+
+    def __init__(self, *schedules):
+        super().__init__(*schedules)
+        self.last_step = -1
+
+    def state(self):
+        return dict(schedules=super().state(), last_step=self.last_step)
+
+    def load(self, state, time=0.0):
+        super().load(state["schedules"], time)
+        self.last_step = state["last_step"]
+
+
 def _adapter(model):
     if model.kind == "flume":
         from .flume import output
@@ -62,7 +77,7 @@ def _adapter(model):
     return output
 
 
-class SnapshotWriter(Writer):
+class SnapshotWriter(_OncePerStep):
     """The model's state (stone positions, flume fields) into ``result.h5`` every
     ``output.state_every`` s, and at the start and the end."""
 
@@ -70,7 +85,6 @@ class SnapshotWriter(Writer):
 
     def __init__(self, every: float):
         super().__init__(EveryTime(every) if every > 0 else None)
-        self.last_step = -1
 
     def write(self, sim, final=False):
         if sim.writer is None or sim.steps == self.last_step:
@@ -78,15 +92,8 @@ class SnapshotWriter(Writer):
         _adapter(sim.model).write_snapshot(sim.writer, sim.model)
         self.last_step = sim.steps
 
-    def state(self):
-        return dict(schedules=super().state(), last_step=self.last_step)
 
-    def load(self, state, time=0.0):
-        super().load(state["schedules"], time)
-        self.last_step = state["last_step"]
-
-
-class DiagnosticsWriter(Writer):
+class DiagnosticsWriter(_OncePerStep):
     """Energies, overlaps, volume, Courant number ... every ``output.diagnostics_every`` steps."""
 
     name = "diagnostics"
@@ -94,7 +101,6 @@ class DiagnosticsWriter(Writer):
 
     def __init__(self, every_steps: int):
         super().__init__(EverySteps(every_steps))
-        self.last_step = -1
 
     def write(self, sim, final=False, diagnostics=None):
         if sim.writer is None or sim.steps == self.last_step:
@@ -103,15 +109,8 @@ class DiagnosticsWriter(Writer):
         _adapter(sim.model).write_diagnostics(sim.writer, sim.model, d)
         self.last_step = sim.steps
 
-    def state(self):
-        return dict(schedules=super().state(), last_step=self.last_step)
 
-    def load(self, state, time=0.0):
-        super().load(state["schedules"], time)
-        self.last_step = state["last_step"]
-
-
-class ProbeWriter(Writer):
+class ProbeWriter(_OncePerStep):
     """The flume's probes: every step, or every ``flume.probe_every`` s interpolated linearly in
     time between the steps around each probe time (uniform records; the step is not shortened)."""
 
@@ -122,7 +121,6 @@ class ProbeWriter(Writer):
         self.sched = EveryTime(every) if every and every > 0 else None
         super().__init__(self.sched)
         self.probes = probes
-        self.last_step = -1
         self.previous = None
 
     def due(self, t, n, wall):
@@ -150,12 +148,8 @@ class ProbeWriter(Writer):
         if sim.writer is not None:
             self.probes.flush(sim.writer)
 
-    def state(self):
-        return dict(schedules=super().state(), last_step=self.last_step)
-
     def load(self, state, time=0.0):
-        super().load(state["schedules"], time)
-        self.last_step = state["last_step"]
+        super().load(state, time)
         self.previous = None  # set by the simulation from the restored state (see Simulation.start)
 
 
