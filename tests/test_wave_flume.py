@@ -124,3 +124,50 @@ def test_extreme_waves_run_stably(height, period, record_property):
     record_property("largest |eta| / H", round(float(np.abs(vals).max()) / height, 3))
     assert abs(d["volume_error"]) < 1e-3
     assert np.isfinite(vals).all() and np.abs(vals).max() < 2 * height
+
+
+def _gauge_run(over, periods, hot):
+    m = FlumeModel(load_case("wave_calibration", overrides=over).options.flume)
+    if hot:
+        m.hot_start()
+    ts, vals = [], []
+    while m.time < periods * 7.0 - 1e-9:
+        m.step(min(m.dt, periods * 7.0 - m.time))
+        ts.append(m.time)
+        vals.append(m.probes.read(m)[:, 0].copy())
+    return m, np.array(ts), np.array(vals)
+
+
+def test_hot_start_puts_the_makers_wave_in_the_flume_at_once(record_property):
+    """Coarse flume (2 m x 0.5 m cells): FlumeModel.hot_start fills the flume with the maker's
+    Stokes 5th wave at its starting phase and skips the ramp.  In its second period the surface
+    at 1L and 2L is what the flume started from rest gives in its eighth, once its front has
+    passed (it reaches 2L in period 6-7): the same height within 3 % (measured 0.3 %, 1.4 %) and
+    the same surface within an RMS of 3 % of H at the best time shift (measured 1.1 %, 0.6 %; the
+    shift, -0.05 s and -0.09 s, is the phase the wave from rest lost to the grid's dispersion
+    on its way from the maker); the water volume stays within 5e-4."""
+    over = {"flume": {"dx": 2.0, "dz": 0.5, "probes": [{"name": "1L", "x": 73.72}, {"name": "2L", "x": 147.44}]}}
+    hot, th, vh = _gauge_run(over, 2, hot=True)
+    assert hot.wave_maker.ramp == 0.0, "the maker's ramp is skipped (the wave is already there)"
+    assert hot.hot_started_to == pytest.approx(400.0), "no structure: the wave fills the whole flume"
+    rest, tr, vr = _gauge_run(over, 8, hot=False)
+    T = 7.0
+    a, b = th > T, tr > 7 * T
+    for j, x in enumerate((73.72, 147.44)):
+        Hh = float(vh[a, j].max() - vh[a, j].min())
+        Hr = float(vr[b, j].max() - vr[b, j].min())
+        # the maker's clock is the flume's, so period 2 and period 8 line up, but for the phase the
+        # wave from rest lost to the grid's dispersion on its way from the maker (the hot start's
+        # is the theory's): compared at the best shift, which is recorded
+        shifts = np.linspace(-0.1 * T, 0.1 * T, 81)
+        errs = [np.sqrt(np.mean((vh[a, j] - np.interp(th[a] + 6 * T + d, tr, vr[:, j])) ** 2)) for d in shifts]
+        k = int(np.argmin(errs))
+        rms, lag = float(errs[k]), float(shifts[k])
+        record_property(f"{j + 1}L: height hot (period 2), from rest (period 8) (m); RMS / H at the best shift; shift (s)",
+                        f"{Hh:.3f}, {Hr:.3f}; {rms / Hr:.4f}; {lag:+.3f}")
+        assert Hh == pytest.approx(Hr, rel=0.03), f"at {x} m: height {Hh:.3f} m hot, {Hr:.3f} m from rest"
+        assert rms < 0.03 * Hr, f"at {x} m the hot-started surface departs from the one from rest by RMS {rms:.3f} m"
+        assert abs(lag) < 0.05 * T, f"at {x} m the phases differ by {lag:+.3f} s"
+    vol = hot.diagnostics()["volume_error"]
+    record_property("volume error after two periods", f"{vol:.1e}")
+    assert abs(vol) < 5e-4, f"volume error {vol:.2e} after two periods from the hot start"

@@ -223,12 +223,15 @@ class StaggeredCoupler:
         flume = FlumeModel(fo)
         self.warnings.extend(w for w in flume.warnings if w not in self.warnings)
         warm = self.flume is not None and st.warm_start
+        hot = not warm and st.hot_start
         if warm:
             flume.continue_from(self.flume)
+        elif hot:
+            x_hot = flume.hot_start()
         if self.flume is not None:
             self.flume.release()
         self.flume = flume
-        min_periods = st.warm_min_periods if warm else st.min_periods
+        min_periods = st.warm_min_periods if warm else (st.hot_min_periods if hot else st.min_periods)
         max_periods = min_periods + st.max_periods - st.min_periods
         T = self.period
         k0 = int(round(flume.time / T))
@@ -272,7 +275,8 @@ class StaggeredCoupler:
             raise CouplingError(f"stage {self.stage}, flume: {exc}") from exc
         wall = _time.perf_counter() - t0
         self.timings["flume"] += wall
-        info = dict(stage=self.stage, periods=k, steady=steady, warm_start=warm, heights=heights, mean_levels=means,
+        info = dict(stage=self.stage, periods=k, steady=steady, warm_start=warm, hot_start=hot, heights=heights,
+                    mean_levels=means, hot_start_to=x_hot - self.c.x_toe if hot else float("nan"),
                     volume_error=float(d["volume_error"]), flume_time=float(flume.time), steps=int(flume.step_count),
                     wall_s=wall, cells=int(flume.grid.cells), record_t0=float(rec.t0))
         # to section coordinates, phase 0 at the stones' current time
@@ -282,7 +286,8 @@ class StaggeredCoupler:
         self.stage_pos0 = s["pos"].copy()
         self.stage_profile0 = self.profile(s)
         self.stage_log.append(info)
-        self.log(f"stage {self.stage}: flume {k} periods{' (warm start)' if warm else ''} ({'steady' if steady else 'NOT steady'}: H at gauge "
+        start_text = " (warm start)" if warm else (f" (hot start to section x = {info['hot_start_to']:.0f} m)" if hot else "")
+        self.log(f"stage {self.stage}: flume {k} periods{start_text} ({'steady' if steady else 'NOT steady'}: H at gauge "
                  f"{heights[-1]:.3f} m), record {rec.u.shape[0]} x {rec.u.shape[1]} x {rec.u.shape[2]}, volume error "
                  f"{info['volume_error']:.2e}, {wall:.1f} s")
         self._write_stage_start(info, fo, np.array(gauge_t), np.array(gauge_eta))

@@ -27,6 +27,8 @@ class SteadyOptions:
     tolerance: float = opt(0.03, gt=0.0, lt=1.0, doc="relative change of height and mean level between consecutive periods")
     warm_start: bool = opt(True, doc="from the second stage on, the flume keeps its water and waves and only its porous zone changes (false: from rest, as the first)")
     warm_min_periods: int = opt(3, ge=2, doc="periods run on a warm-started flume before steadiness is tested")
+    hot_start: bool = opt(True, doc="the first stage starts from the maker's incident wave up to the foot of the structure instead of still water (FlumeModel.hot_start)")
+    hot_min_periods: int = opt(4, ge=2, doc="periods run on a hot-started flume before steadiness is tested")
 
     def check(self):
         if self.max_periods < self.min_periods:

@@ -423,6 +423,55 @@ class FlumeModel:
         self.time, self.step_count = other.time, other.step_count
         self.dt, self.last_dt = other.dt, other.last_dt
 
+    def hot_start(self, x_end: float | None = None) -> float:
+        """Start from the wave maker's incident wave instead of still water (issue 13).
+
+        At t = 0 the flume holds the wave the maker's theory gives at the phase it starts with
+        (eta, u, w of ``waves`` at x - x0, the maker's phase offset), from the maker up to
+        ``x_end`` [m] (default and at most: the first column where the still water meets an
+        obstacle or a porous zone, e.g. the foot of a slope: the theory is that of the maker's
+        depth), faded out over the last wavelength before it by a cosine taper; the maker's ramp
+        is skipped.  The water volume budget starts from the new water.  Returns the x_end used."""
+        if self.wave_maker is None:
+            raise ValueError("hot_start needs a wave maker ([flume.waves])")
+        if self.step_count or self.time:
+            raise ValueError("hot_start is for a flume at t = 0")
+        o, g, wm = self.options, self.grid, self.wave_maker
+        if o.water.level is None:
+            raise ValueError("hot_start needs a still water level (flume.water.level)")
+        level, wave, por = o.water.level, wm.wave, self.porosity
+        xc, zc, xf, zf = g.xc(), g.zc(), g.xf(), g.zf()
+        blocked = (por.solid | (por.gv < 1.0 - 1e-9)) & (zc[None, :] < level)
+        cols = np.nonzero(blocked.any(axis=1))[0]
+        x_free = float(xf[cols[0]]) if len(cols) else g.x1
+        x_end = x_free if x_end is None else min(float(x_end), x_free)
+        L = wave.wavelength
+
+        def taper(x):  # 1 up to x_end - L, cosine down to 0 at x_end
+            r = np.clip((np.asarray(x, float) - (x_end - L)) / L, 0.0, 1.0)
+            return 0.5 * (1.0 + np.cos(np.pi * r))
+
+        t = wm.t0  # the maker's phase at t = 0
+        eta_c = taper(xc) * wave.eta(xc - wm.x_b, t)
+        eta_f = taper(xf) * wave.eta(xf - wm.x_b, t)
+        C, X, Z = self.C.to_numpy(), self.X.to_numpy(), self.Z.to_numpy()
+        hot = (taper(xc) > 0.0)[:, None] & (C[C_SOLID] < 0.5)
+        F = np.clip((level + eta_c[:, None] - zf[None, :-1]) / g.dz, 0.0, 1.0)
+        C[C_F] = np.where(hot, F, C[C_F])
+        u, _ = wave.velocity((xf - wm.x_b)[:, None], zc[None, :], t)
+        wet_u = zc[None, :] < level + eta_f[:, None]
+        X[F_U] = np.where((taper(xf)[:, None] > 0.0) & (X[F_G] > 0.0), taper(xf)[:, None] * u * wet_u, X[F_U])
+        _, w = wave.velocity((xc - wm.x_b)[:, None], zf[None, :], t)
+        wet_w = zf[None, :] < level + eta_c[:, None]
+        Z[F_U] = np.where((taper(xc)[:, None] > 0.0) & (Z[F_G] > 0.0), taper(xc)[:, None] * w * wet_w, Z[F_U])
+        self.C.from_numpy(C.astype(C.dtype))
+        self.X.from_numpy(X.astype(X.dtype))
+        self.Z.from_numpy(Z.astype(Z.dtype))
+        self.volume0 = float(np.sum(C[C_F] * C[C_GV]) * g.dx * g.dz)
+        wm.ramp = 0.0
+        self.hot_started_to = x_end
+        return x_end
+
     def warmup(self):
         """Compile every kernel of a step without changing the state (a step, then undo)."""
         sd = self.state_dict()
