@@ -57,9 +57,10 @@ def section(d: dict) -> str:
     iterated = sum(r["x_e_D"][-1] > r["x_e_D"][0] for r in rows)
     s_type = sum(r["swl_band"] < 0 < r["toe_band"] for r in rows)
     mode = "quick (`--quick`: coarse flume, fewer waves and stages)" if d["quick"] else "full (the default case)"
+    start = d.get("flume_start", "from rest (before the hot start became the default, 2026-12-15)")
     return (f"### {mode}: {len(rows)} seeds, {d['date']}\n\n"
             f"Machine: {d['device']}, float{d['precision']}, {d['jobs']} runs at a time with {d['threads']} "
-            f"thread(s) each; {d['seconds']:.0f} s in all.\n\n" + "\n".join(lines) + "\n\n" + "\n".join(stats) +
+            f"thread(s) each; {d['seconds']:.0f} s in all.  Stage 1's flume: {start}.\n\n" + "\n".join(lines) + "\n\n" + "\n".join(stats) +
             f"\n\nIterated x_e larger than after one pass in {iterated} of {len(rows)} seeds; erosion at SWL with "
             f"deposition at the toe (S-shaped) in {s_type} of {len(rows)}.\n")
 
@@ -99,8 +100,12 @@ def main(argv=None):
         t0 = time.perf_counter()
         rows = seed_ensemble("revetment", a.seeds, quick=a.quick, jobs=a.jobs, threads=a.threads,
                              log=lambda m: print(m, flush=True))
+        from tisim.case import load_case
+
+        hot = load_case("revetment", quick=a.quick).options.coupling.steady.hot_start
         d = dict(quick=a.quick, date=time.strftime("%Y-%m-%d"), device=info.device, precision=info.precision,
-                 jobs=a.jobs, threads=a.threads, seconds=time.perf_counter() - t0, rows=rows)
+                 jobs=a.jobs, threads=a.threads, seconds=time.perf_counter() - t0, rows=rows,
+                 flume_start="hot start (coupling.steady.hot_start)" if hot else "from rest")
         result_path(a.quick).write_text(json.dumps(d, indent=1))
     render(Path(a.doc))
 
