@@ -30,7 +30,9 @@ def main(short: bool = False, out: str = "runs/demo_coupled") -> dict:
                                                       [18.0, -7.6], [18.0, 18.0]]}],
                                 "settle": {"max_time": 8.0, "trim_passes": 1}},
                      "coupling": {"stages": {"max_stages": 1, "min_stages": 1},
-                                  "waves": {"min_waves": 1, "max_waves": 1}}}
+                                  "waves": {"min_waves": 1, "max_waves": 1},
+                                  # hot-started: the record after 2 periods (a demo, not a validation)
+                                  "steady": {"hot_min_periods": 2, "min_periods": 11, "max_periods": 11}}}
     case = load_case("revetment", quick=short, overrides=overrides)
     sim = Simulation(Scene(case).build(), out, overwrite=True)   # a demo may be run again into its folder
     sim.start()

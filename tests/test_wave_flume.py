@@ -138,6 +138,7 @@ def _gauge_run(over, periods, hot):
     return m, np.array(ts), np.array(vals)
 
 
+@pytest.mark.slow
 def test_hot_start_puts_the_makers_wave_in_the_flume_at_once(record_property):
     """Coarse flume (2 m x 0.5 m cells): FlumeModel.hot_start fills the flume with the maker's
     Stokes 5th wave at its starting phase and skips the ramp.  In its second period the surface
