@@ -196,11 +196,13 @@ def run_tests(args: list[str], date: str) -> dict:
     """Run pytest on ``args`` (node ids, files, options) with the slow tests included; merge the
     outcomes and measured figures into benchmarks/results/test_suite.json; return the merged suite."""
     xml = Path(tempfile.mkdtemp()) / "suite.xml"
-    cmd = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-m", "slow or not slow",
+    # one process (-n 0): the per-test wall times in the report are each test's own
+    cmd = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-n", "0", "-m", "slow or not slow",
            f"--junitxml={xml}", *args]
     subprocess.run(cmd, cwd=ROOT, check=False)
     def collected(marker):
-        out = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "--collect-only", "-m", marker],
+        out = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-n", "0", "--collect-only",
+                              "-m", marker],
                              cwd=ROOT, capture_output=True, text=True).stdout.split()
         return {n for n in out if "::" in n}
 
