@@ -136,17 +136,18 @@ def quick_seeds():
 @pytest.mark.slow
 def test_coupled_claims_over_seeds(quick_seeds, record_property):
     """The paper's claims on the quick case over four packing seeds (one run's x_e carries several
-    D of chaos; measured spread in docs/coupling_seeds.md, 2026-12-15):
+    D of chaos; measured spread in docs/coupling_seeds.md, 2026-12-15, the flume hot-started):
 
     * iterated stages erode more than one pass: the eroded area grows from stage 1 to the end in
-      every seed (measured +0.39 to +2.96 m^2/m), and the median x_e after the last stage
-      exceeds the median after stage 1 (measured +1.69 against +0.06 D; 3 of 4 seeds by seed)
-      and is a recession;
+      every seed (measured with the hot start +3.28 to +8.06 m^2/m; from rest +0.39 to +2.96),
+      and the median x_e after the last stage exceeds the median after stage 1 (measured +2.70
+      against +0.00 D; from rest +1.69 against +0.06) and is a recession;
     * erosion type: the median profile change is a cut over the SWL band (x = 8-15 m; measured
-      -0.20 m) and a fill over the toe band (x = -2..6 m; measured +0.26 m);
+      -0.75 m, from rest -0.20) and a fill over the toe band (x = -2..6 m; +1.06 m, from rest +0.26);
     * cut and fill: the deposit is looser than the packing, so deposited exceeds eroded; the
-      median excess lies in (0, 50 %) of the eroded area (measured 26 %, quartiles 23-36 %);
-    * water volume within 1e-3 in every flume stage of every run (measured up to 3.1e-4)."""
+      median excess lies in (0, 50 %) of the eroded area (measured 27 %, quartiles 17-34 %; from
+      rest 26 %, 23-36 %);
+    * water volume within 1e-3 in every flume stage of every run (measured up to 2.1e-4)."""
     from tisim.coupling.ensemble import spread
 
     rows = quick_seeds
@@ -174,10 +175,11 @@ def test_coupled_claims_over_seeds(quick_seeds, record_property):
 
 @pytest.mark.slow
 def test_paper_case_full(tmp_path, record_property):
-    """The full default case, one seed (about 13 min): it runs its stages to the end, keeps the
-    water (volume within 1e-3 per flume stage), keeps every stone in the domain and inside the
-    flow record, and recedes at SWL by the end (x_e > 1 D: this seed, 2002, ends at +3.72 D; four
-    packing seeds ended at +1.01 to +6.77 D, docs/coupling_seeds.md).  Which stones roll first is
+    """The full default case, one seed (about 7 min, the packing cached or not): it runs its stages
+    to the end, keeps the water (volume within 1e-3 per flume stage), keeps every stone in the
+    domain and inside the flow record, and recedes at SWL by the end (x_e > 1 D: this seed, 2002,
+    ends at +2.27 D with the hot start, +3.72 D from rest; four packing seeds from rest ended at
+    +1.01 to +6.77 D, docs/coupling_seeds.md).  Which stones roll first is
     chaotic, so orderings and balances are asserted over seeds (test_coupled_claims_over_seeds)."""
     import tisim
     from tisim.scene import Scene
