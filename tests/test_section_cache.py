@@ -2,7 +2,6 @@
 options loads the first one's state and continues bit for bit as the packing run does; other
 options, a damaged entry or TISIM_CACHE=off pack again."""
 import numpy as np
-import pytest
 
 from tisim.case import load_case
 from tisim.dem.model import StoneModel

@@ -45,7 +45,7 @@ from .io.provenance import provenance
 from .io.results import ResultsWriter
 from .options import to_toml
 from .scene import Scene
-from .writers import default_writers
+from .writers import default_writers, model_output
 
 
 class SimulationError(RuntimeError):
@@ -235,14 +235,7 @@ class Simulation:
         if not self.phased:
             previous = self.result_path if (self._restarted and self.result_path is not None
                                             and self.result_path.exists()) else None
-            from .io.results import open_results
-
-            if self.model.kind == "stones" and previous is not None:
-                with open_results(previous) as res:
-                    if "stones/initial_pos" in res:
-                        self.initial_reference = res["stones/initial_pos"][...]
-            if self.initial_reference is None and self.model.kind == "stones":
-                self.initial_reference = self.model.state()["pos"]
+            self.initial_reference = model_output(self.model).initial_reference(self.model, previous)
         self._prepared = True
 
     def _open_writer(self):
@@ -276,9 +269,7 @@ class Simulation:
             if self.phased:
                 self.model.write_static(self.writer)
             else:
-                from .writers import _adapter
-
-                _adapter(self.model).write_static(self.writer, self.model)
+                model_output(self.model).write_static(self.writer, self.model)
                 if self.writers["frames"].schedules:
                     from .render.model_frames import static_frames
 
@@ -619,15 +610,15 @@ class Simulation:
         out_dir = Path(out_dir) if out_dir is not None else checkpoint.parent
         check_writable(out_dir)
         result, source = out_dir / "result.h5", checkpoint.parent / "result.h5"
-        copy_from = None
+        copy_from, fresh_because = None, ""
         if result.exists():
             _check_result_continues(result, st, checkpoint, overwrite)
         elif source.exists() and source.resolve() != result.resolve():
             try:
                 _check_result_continues(source, st, checkpoint, overwrite=True)
                 copy_from = source
-            except InputError:
-                pass  # not this run's result: the continued run starts a result of its own
+            except InputError as exc:  # not this run's result: the continued run starts one of its own
+                fresh_because = f"{source} is not this run's result ({exc})"
         scene = Scene(case).build(place=False)
         reading = result if result.exists() else copy_from
         scene.load_state_dicts(ck["models"], st.get("model"), reading)
@@ -636,6 +627,8 @@ class Simulation:
         sim = cls(scene, out_dir, log=log, command_line=command_line, _restart=True)
         sim.run_id = st.get("run_id", sim.run_id)
         sim._continued_from = checkpoint
+        if fresh_because:
+            sim.log(f"{fresh_because}; the continued run writes a new {result}")
         for k, v in st["writers"].items():
             if k in sim.writers:
                 sim.writers[k].load(v, sim.time)

@@ -9,12 +9,13 @@ names, arrays, units, grid locations); frames are drawn by ``tisim.render.model_
 from __future__ import annotations
 
 import math
+from abc import ABC, abstractmethod
 from pathlib import Path
 
 from .schedule import EverySteps, EveryTime, EveryWall
 
 
-class Writer:
+class Writer(ABC):
     """Base: ``schedules`` (simulated-time, step or wall-clock), ``write(sim)``."""
 
     name = "writer"
@@ -40,8 +41,9 @@ class Writer:
                 out = min(out, s.every - n % s.every)
         return out
 
+    @abstractmethod
     def write(self, sim, final: bool = False):
-        raise NotImplementedError
+        """Write this output now (``final``: at the end of the run)."""
 
     def state(self) -> list:
         return [s.state() for s in self.schedules]
@@ -69,7 +71,8 @@ class _OncePerStep(Writer):
         self.last_step = state["last_step"]
 
 
-def _adapter(model):
+def model_output(model):
+    """The module that says what ``model`` writes into result.h5 (tisim.flume.output or tisim.dem.output)."""
     if model.kind == "flume":
         from .flume import output
     else:
@@ -89,7 +92,7 @@ class SnapshotWriter(_OncePerStep):
     def write(self, sim, final=False):
         if sim.writer is None or sim.steps == self.last_step:
             return
-        _adapter(sim.model).write_snapshot(sim.writer, sim.model)
+        model_output(sim.model).write_snapshot(sim.writer, sim.model)
         self.last_step = sim.steps
 
 
@@ -106,7 +109,7 @@ class DiagnosticsWriter(_OncePerStep):
         if sim.writer is None or sim.steps == self.last_step:
             return
         d = diagnostics or sim.model.diagnostics()
-        _adapter(sim.model).write_diagnostics(sim.writer, sim.model, d)
+        model_output(sim.model).write_diagnostics(sim.writer, sim.model, d)
         self.last_step = sim.steps
 
 

@@ -36,16 +36,6 @@ def _result_summary(path: Path) -> str:
         return "unreadable"
 
 
-def result_fingerprint(path: Path) -> str | None:
-    """The case fingerprint a result file was written for (None: none recorded or unreadable)."""
-    try:
-        with h5py.File(path, "r") as f:
-            v = f.attrs.get("case_fingerprint")
-            return None if v is None else str(v)
-    except OSError:
-        return None
-
-
 def check_writable(out) -> Path:
     """Refuse an output folder that is a file, lies under a file or cannot be written."""
     out = Path(out)
