@@ -159,23 +159,125 @@ def _rebuild(st: V9, prop: V4, aux: V7, nb_old: I1, hist_old: V3, wn_old: I1, wh
     return overflow
 
 
+@ti.kernel
+def _link_pairs(nb: I1, link: I1, maxnb: ti.template(), serial: ti.template(), cap: ti.template()) -> ti.i32:
+    """For each list entry (i, k) of a partner j < i: the slot j M + q of the pair in j's list, where
+    its force is computed (half list: a pair is evaluated by its lower stone only).  Returns the
+    number of entries whose partner does not list them back (0: the lists are symmetric, as built)."""
+    n = nb.shape[0] // (maxnb + 1)
+    missing = 0
+    ti.loop_config(serialize=serial)
+    for i in range(span(n, cap)):
+        if ti.static(cap != 0):
+            if i >= n:
+                continue
+        base = i * (maxnb + 1)
+        miss_i = 0
+        for k in range(nb[base]):
+            j = nb[base + k + 1]
+            slot = -1
+            if j < i:
+                jb = j * (maxnb + 1)
+                for q in range(nb[jb]):
+                    if nb[jb + q + 1] == i:
+                        slot = j * maxnb + q
+                if slot < 0:
+                    miss_i += 1
+            link[i * maxnb + k] = slot
+        missing += miss_i
+    return missing
+
+
 # ---------------------------------------------------------------------- one step
 @ti.func
+def _pair_forces(si: ti.template(), prop: ti.template(), nb: ti.template(), hist: ti.template(),
+                 pf: ti.template(), par: ti.template(), dt, maxnb: ti.template(), serial: ti.template(),
+                 nested: ti.template(), cap: ti.template()):
+    """Pass 1 of a step: every pair of the neighbour lists evaluated once, by its lower stone i
+    (entries j > i), into pf[i M + k] = (force on i (2), torque on i, torque on j); the contact
+    history is the lower stone's entry.  Force on j is -force on i, the torque on j is
+    r_j F_t - M_roll (the tangential force acts at both contact points with the same sign of
+    moment; the rolling torque is opposite).  No atomics: each slot has one writer."""
+    n = si.shape[0]
+    mu = par[law.P_MU]
+    lc = law_constants(par)
+    if ti.static(not nested):
+        ti.loop_config(serialize=serial)
+    for i in range(span(n, cap)):
+        if ti.static(cap != 0):
+            if i >= n:
+                continue
+        s = si[i]
+        xi = ti.Vector([s[0], s[1]])
+        vi = ti.Vector([s[2] + s[6], s[3] + s[7]])  # full-step estimate v^n
+        wi = s[5] + s[8]
+        pi_ = prop[i]
+        ri = pi_[0]
+        mi = pi_[1]
+        ii = pi_[2]
+        base = i * (maxnb + 1)
+        hbase = i * maxnb
+        for k in range(nb[base]):
+            j = nb[base + k + 1]
+            if j > i:
+                sj = si[j]
+                pj = prop[j]
+                d = ti.Vector([sj[0], sj[1]]) - xi
+                dist = d.norm()
+                rj = pj[0]
+                delta = ri + rj - dist
+                vj = ti.Vector([sj[2] + sj[6], sj[3] + sj[7]])
+                out = ti.Vector([0.0, 0.0, 0.0, 0.0])
+                in_contact = 0.0
+                # candidates: overlapping now or within the kick window (contact.contact_window)
+                if (delta > 0.0 or delta * delta < dt * dt * (vj - vi).norm_sqr()) and dist > 0.0:
+                    nrm = d / dist
+                    tv = ti.Vector([-nrm[1], nrm[0]])
+                    wj = sj[5] + sj[8]
+                    vrel = vj - vi - (wi * ri + wj * rj) * tv
+                    # a fixed stone is of infinite mass (the lists hold no fixed-fixed pair)
+                    m_eff = mi
+                    i_eff = ii
+                    if pi_[3] > 0.5:
+                        m_eff = pj[1]
+                        i_eff = pj[2]
+                    elif pj[3] < 0.5:
+                        m_eff = mi * pj[1] / (mi + pj[1])
+                        i_eff = ii * pj[2] / (ii + pj[2])
+                    hk = hist[hbase + k]
+                    fn, ft, mroll, h0, h1, in_contact = contact_force(
+                        lc, delta, vrel.dot(nrm), vrel.dot(tv), wi - wj, hk[0], hk[1], hk[2], m_eff, i_eff,
+                        ri * rj / (ri + rj), mu, dt)
+                    if in_contact > 0.0:
+                        fi = -fn * nrm + ft * tv
+                        out = ti.Vector([fi[0], fi[1], ri * ft + mroll, rj * ft - mroll])
+                        hist[hbase + k] = ti.Vector([h0, h1, fn])
+                if in_contact == 0.0:
+                    hk = hist[hbase + k]
+                    if hk[0] != 0.0 or hk[1] != 0.0 or hk[2] != 0.0:
+                        hist[hbase + k] = ti.Vector([0.0, 0.0, 0.0])  # contact lost: forget its history
+                pf[hbase + k] = out
+
+
+@ti.func
 def _one_step(si: ti.template(), so: ti.template(), prop: ti.template(), aux: ti.template(), nb: ti.template(),
-              hist: ti.template(), wn: ti.template(), wh: ti.template(), walls: ti.template(), par: ti.template(),
-              fdata: ti.template(), dt, t, update_flow, maxnb: ti.template(), serial: ti.template(),
-              nested: ti.template(), buoyancy: ti.template(), morison: ti.template(), flow: ti.template(),
-              cap: ti.template()):
+              hist: ti.template(), link: ti.template(), pf: ti.template(), wn: ti.template(), wh: ti.template(),
+              walls: ti.template(), par: ti.template(), fdata: ti.template(), dt, t, update_flow,
+              maxnb: ti.template(), serial: ti.template(), nested: ti.template(), buoyancy: ti.template(),
+              morison: ti.template(), flow: ti.template(), cap: ti.template()):
     """Advance state si -> so by dt; returns 1 if a stone has moved more than half the skin since
-    the last rebuild (the lists must be rebuilt), else 0.  ``nested``: called inside the serial
-    multi-step loop (the stone loop is then serial anyway).  ``cap``: 0, or the constant launch
-    size of a GPU (spatial_hash.launch_cap)."""
+    the last rebuild (the lists must be rebuilt), else 0.  Two passes: the pair forces
+    (:func:`_pair_forces`), then per stone the gather of its entries in list order (own slot for
+    j > i, the partner's slot negated for j < i: the same sums as a full list evaluating each pair
+    twice, bit for bit), walls, body and fluid forces and the leapfrog.  ``nested``: called inside
+    the serial multi-step loop (the stone loops are then serial anyway).  ``cap``: 0, or the
+    constant launch size of a GPU (spatial_hash.launch_cap)."""
+    _pair_forces(si, prop, nb, hist, pf, par, dt, maxnb, serial, nested, cap)
     n = si.shape[0]
     moved = 0
     half_skin = 0.5 * par[P_SKIN]
     g = par[B_G]
     rho = par[B_RHO]
-    mu = par[law.P_MU]
     mu_w = par[law.P_MU_WALL]
     lc = law_constants(par)
     swl = par[B_SWL]
@@ -207,38 +309,16 @@ def _one_step(si: ti.template(), so: ti.template(), prop: ti.template(), aux: ti
             base = i * (maxnb + 1)
             hbase = i * maxnb
             for k in range(nb[base]):
-                j = nb[base + k + 1]
-                sj = si[j]
-                pj = prop[j]
-                d = ti.Vector([sj[0], sj[1]]) - xi
-                dist = d.norm()
-                rj = pj[0]
-                delta = ri + rj - dist
-                vj = ti.Vector([sj[2] + sj[6], sj[3] + sj[7]])
-                in_contact = 0.0
-                # candidates: overlapping now or within the kick window (contact.contact_window)
-                if (delta > 0.0 or delta * delta < dt * dt * (vj - vi).norm_sqr()) and dist > 0.0:
-                    nrm = d / dist
-                    tv = ti.Vector([-nrm[1], nrm[0]])
-                    wj = sj[5] + sj[8]
-                    vrel = vj - vi - (wi * ri + wj * rj) * tv
-                    m_eff = mi
-                    i_eff = ii
-                    if pj[3] < 0.5:
-                        m_eff = mi * pj[1] / (mi + pj[1])
-                        i_eff = ii * pj[2] / (ii + pj[2])
-                    hk = hist[hbase + k]
-                    fn, ft, mroll, h0, h1, in_contact = contact_force(
-                        lc, delta, vrel.dot(nrm), vrel.dot(tv), wi - wj, hk[0], hk[1], hk[2], m_eff, i_eff,
-                        ri * rj / (ri + rj), mu, dt)
-                    if in_contact > 0.0:
-                        f += -fn * nrm + ft * tv
-                        tq += ri * ft + mroll
-                        hist[hbase + k] = ti.Vector([h0, h1, fn])
-                if in_contact == 0.0:
-                    hk = hist[hbase + k]
-                    if hk[0] != 0.0 or hk[1] != 0.0 or hk[2] != 0.0:
-                        hist[hbase + k] = ti.Vector([0.0, 0.0, 0.0])  # contact lost: forget its history
+                if nb[base + k + 1] > i:
+                    p = pf[hbase + k]
+                    f += ti.Vector([p[0], p[1]])
+                    tq += p[2]
+                else:
+                    lk = link[hbase + k]
+                    if lk >= 0:
+                        p = pf[lk]
+                        f -= ti.Vector([p[0], p[1]])
+                        tq += p[3]
             wbase = i * (MAX_WALLS_PER_STONE + 1)
             whbase = i * MAX_WALLS_PER_STONE
             for k in range(wn[wbase]):
@@ -313,17 +393,17 @@ def _one_step(si: ti.template(), so: ti.template(), prop: ti.template(), aux: ti
 
 
 @ti.kernel
-def _step(si: V9, so: V9, prop: V4, aux: V7, nb: I1, hist: V3, wn: I1, wh: V3, walls: V6, par: F1, fdata: F1,
-          dt: float, t: float, update_flow: ti.i32, maxnb: ti.template(), serial: ti.template(),
+def _step(si: V9, so: V9, prop: V4, aux: V7, nb: I1, hist: V3, link: I1, pf: V4, wn: I1, wh: V3, walls: V6,
+          par: F1, fdata: F1, dt: float, t: float, update_flow: ti.i32, maxnb: ti.template(), serial: ti.template(),
           buoyancy: ti.template(), morison: ti.template(), flow: ti.template(), cap: ti.template()) -> ti.i32:
-    """One step si -> so (one parallel loop over the stones); returns 1 if the lists need a rebuild."""
-    return _one_step(si, so, prop, aux, nb, hist, wn, wh, walls, par, fdata, dt, t, update_flow, maxnb, serial,
-                     False, buoyancy, morison, flow, cap)
+    """One step si -> so (two parallel loops: pairs, stones); returns 1 if the lists need a rebuild."""
+    return _one_step(si, so, prop, aux, nb, hist, link, pf, wn, wh, walls, par, fdata, dt, t, update_flow, maxnb,
+                     serial, False, buoyancy, morison, flow, cap)
 
 
 @ti.kernel
-def _step_many(si: V9, so: V9, prop: V4, aux: V7, nb: I1, hist: V3, wn: I1, wh: V3, walls: V6, par: F1,
-               fdata: F1, dt: float, t0: float, n_steps: ti.i32, step0: ti.i32, flow_every: ti.i32,
+def _step_many(si: V9, so: V9, prop: V4, aux: V7, nb: I1, hist: V3, link: I1, pf: V4, wn: I1, wh: V3, walls: V6,
+               par: F1, fdata: F1, dt: float, t0: float, n_steps: ti.i32, step0: ti.i32, flow_every: ti.i32,
                maxnb: ti.template(), buoyancy: ti.template(), morison: ti.template(),
                flow: ti.template()) -> ti.i32:
     """Up to n_steps serial steps in one launch (buffers alternate si -> so -> si ...); stops after the
@@ -338,10 +418,12 @@ def _step_many(si: V9, so: V9, prop: V4, aux: V7, nb: I1, hist: V3, wn: I1, wh: 
         t = t0 + s * dt
         d = 0
         if s % 2 == 0:
-            d = _one_step(si, so, prop, aux, nb, hist, wn, wh, walls, par, fdata, dt, t, upd, maxnb, True, True,
+            d = _one_step(si, so, prop, aux, nb, hist, link, pf, wn, wh, walls, par, fdata, dt, t, upd, maxnb, True,
+                          True,
                           buoyancy, morison, flow, 0)
         else:
-            d = _one_step(so, si, prop, aux, nb, hist, wn, wh, walls, par, fdata, dt, t, upd, maxnb, True, True,
+            d = _one_step(so, si, prop, aux, nb, hist, link, pf, wn, wh, walls, par, fdata, dt, t, upd, maxnb, True,
+                          True,
                           buoyancy, morison, flow, 0)
         done += 1
         if d != 0:
@@ -368,9 +450,8 @@ def _stone_contacts(i, x, ri, st: ti.template(), prop: ti.template(), nb: ti.tem
         rj = prop[j][0]
         delta = ri + rj - (ti.Vector([st[j][0], st[j][1]]) - x).norm()
         if delta > 0.0:
-            # each pair is listed twice: half its spring energy per entry
-            el_i += 0.25 * (kn * delta * delta + ks * hist[i * maxnb + k][0] ** 2)
-            if j > i:
+            if j > i:  # each pair listed twice; its history is the lower stone's entry
+                el_i += 0.5 * (kn * delta * delta + ks * hist[i * maxnb + k][0] ** 2)
                 nc_i += 1
             ratio = delta / (2.0 * ti.min(ri, rj))
             if ratio > ov_i:
@@ -558,7 +639,12 @@ class _Arrays:
         self.n, self.maxnb = n, maxnb
         W = MAX_WALLS_PER_STONE
         fv = lambda k: ti.types.vector(k, runtime.real())  # noqa: E731
-        a = lambda dt, *shape: runtime.ndarray("dem", dt, shape)  # noqa: E731
+        self.count = 0
+
+        def a(dt, *shape):
+            self.count += 1
+            return runtime.ndarray("dem", dt, shape)
+
         self.st = [a(fv(9), n), a(fv(9), n)]
         self.prop = a(fv(4), n)
         self.aux = a(fv(7), n)
@@ -566,6 +652,10 @@ class _Arrays:
         self.hist = [a(fv(3), n * maxnb), a(fv(3), n * maxnb)]
         self.wn = [a("i", n * (W + 1)), a("i", n * (W + 1))]
         self.wh = [a(fv(3), n * W), a(fv(3), n * W)]
+        # half-list bookkeeping, derived from nb (not saved): the partner's slot of entries j < i,
+        # and the pair forces of a step (scratch)
+        self.link = a("i", n * maxnb)
+        self.pf = a(fv(4), n * maxnb)
         self.walls = a(fv(6), max(n_walls, 1))
         self.par = a("f", NPAR)
         self.cells = a("i", 3, ncell + 1)
@@ -573,7 +663,6 @@ class _Arrays:
         self.fdata = a("f", 1)
         self.diag = np.zeros(N_DIAG, runtime.np_real())
         self.dsc = a(fv(3), n)  # per-stone scratch of _diagnostics_parallel
-        self.count = 19
 
     def zeros(self) -> dict:
         """Blocks of this size, all zero (numpy; pairs stacked on a leading axis of 2)."""
@@ -806,6 +895,15 @@ class StoneModel:
                 f"neighbour list overflow at t = {self.time:.6g} s (step {self.step_count}): {over} candidate "
                 f"contacts did not fit; raise stones.integration.max_neighbours "
                 f"(now {self.options.integration.max_neighbours}) or lower stones.integration.skin")
+        self._link()
+
+    def _link(self):
+        """The half list's partner slots of the current lists (after a rebuild or a restore)."""
+        a = self._a
+        missing = _link_pairs(a.nb[self._lst], a.link, a.maxnb, self._serial, self._cap)
+        if missing:
+            raise StoneError(f"neighbour lists not symmetric at t = {self.time:.6g} s: {missing} entries "
+                             "have no reverse entry (a damaged checkpoint?)")
 
     def step(self, dt: float | None = None):
         """Advance one step of ``dt`` [s] (default: the model's step)."""
@@ -832,8 +930,8 @@ class StoneModel:
         a = self._a
         fdata, code = self._flow_args()
         c, l = self._cur, self._lst
-        return _step(a.st[c], a.st[1 - c], a.prop, a.aux, a.nb[l], a.hist[l], a.wn[l], a.wh[l], a.walls, a.par,
-                     fdata, float(dt), self.time, update, a.maxnb, self._serial, self._buoyancy, self._morison, code,
+        return _step(a.st[c], a.st[1 - c], a.prop, a.aux, a.nb[l], a.hist[l], a.link, a.pf, a.wn[l], a.wh[l],
+                     a.walls, a.par, fdata, float(dt), self.time, update, a.maxnb, self._serial, self._buoyancy, self._morison, code,
                      self._cap)
 
     def advance(self, n_steps: int, dt: float | None = None):
@@ -850,8 +948,8 @@ class StoneModel:
         fdata, code = self._flow_args()
         while n_steps > 0:
             c, l = self._cur, self._lst
-            r = _step_many(a.st[c], a.st[1 - c], a.prop, a.aux, a.nb[l], a.hist[l], a.wn[l], a.wh[l], a.walls,
-                           a.par, fdata, float(dt), self.time, min(n_steps, 100000), self.step_count,
+            r = _step_many(a.st[c], a.st[1 - c], a.prop, a.aux, a.nb[l], a.hist[l], a.link, a.pf, a.wn[l],
+                           a.wh[l], a.walls, a.par, fdata, float(dt), self.time, min(n_steps, 100000), self.step_count,
                            self.options.integration.flow_update_every, a.maxnb,
                            self._buoyancy, self._morison, code)
             k, hit = divmod(r, 2)
@@ -968,6 +1066,7 @@ class StoneModel:
         self._cur, self._lst = int(s["cur"]), int(s["lst"])
         self.time, self.step_count, self.rebuilds = float(s["time"]), int(s["step_count"]), int(s["rebuilds"])
         self.dt = float(s["dt"])
+        self._link()
 
     def warmup(self):
         """Compile the step and diagnostics kernels without changing the state (a step, then undo)."""
