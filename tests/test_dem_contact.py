@@ -116,3 +116,23 @@ def test_damping_ratio_formula():
     for e in (0.1, 0.5, 0.95):
         z = damping_ratio(e)
         assert math.exp(-z * math.pi / math.sqrt(1 - z * z)) == pytest.approx(e, rel=2e-15), f"e = {e}, zeta = {z!r}"
+
+
+def test_the_paper_cases_own_step_gives_its_restitution():
+    """The revetment case's stones run at the case's own step fraction (the default 0.1 today: a
+    0.2 step would halve their cost, but x_e over seeds did not settle the question,
+    docs/coupling_seeds.md); at that fraction the case's e must come out within 1 % for a wall
+    and a pair impact, wherever the contact starts inside a step.  Measured for e = 0.3
+    (docs/dem_accuracy.md): at 0.1 wall -0.04 .. +0.11 %, pair -0.07 .. +0.22 %; at 0.2 wall
+    -0.25 .. +0.37 %, pair -0.27 .. +0.89 %."""
+    from tisim.case import load_case
+
+    st = load_case("revetment").options.stones
+    e, frac = st.contact.restitution, st.integration.dt_fraction
+    assert st.integration.dt == 0.0, "the case's step is a fraction of the critical step"
+    for pair in (False, True):
+        for phase in PHASES:
+            got = rebound(e, pair=pair, dt_fraction=frac, phase=phase)
+            assert got == pytest.approx(e, rel=0.01), \
+                (f"{'pair' if pair else 'wall'} impact at the revetment case's step ({frac} x critical), contact "
+                 f"starting {phase:.1f} into a step: restitution {got:.4f} for the case's e = {e}")
