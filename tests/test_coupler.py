@@ -75,6 +75,25 @@ def test_the_loop_runs_its_stages_and_keeps_water_and_stones(run):
     assert all(h["outside_record"] == 0 for h in c.history), "every stone stays inside the flow record"
 
 
+def test_every_group_of_the_coupled_result_opens_in_xarray(run):
+    """Issue 16, part 1: each group of the coupled result is an xarray Dataset with named axes
+    and units; the section profiles share the section's x coordinate; a stage's wave record is
+    over wave periods, and says so (units "1", not s)."""
+    xr = pytest.importorskip("xarray")  # noqa: F841
+    from test_results_xarray import check_every_group
+    from tisim.io.results import open_results
+
+    path = run["out"] / "result.h5"
+    check_every_group(path, ["section", "stages/1", "stages/1/waves", "stages/1/states", "stages/1/gauge"])
+    with open_results(path) as r:
+        sec = r.to_xarray("section")
+        st = r.to_xarray("stages/1")
+        waves = r.to_xarray("stages/1/waves")
+    assert sec["initial_profile"].dims == ("section_x",) and "section_x" in st.coords
+    assert st["profile_after"].dims == ("section_x",) and st.sizes["section_x"] == sec.sizes["section_x"]
+    assert waves["time"].attrs["units"] == "1" and waves["x_e"].attrs["units"] == "m"
+
+
 def test_results_hold_every_stage(run):
     with h5py.File(run["out"] / "result.h5", "r") as f:
         assert f.attrs["status"] == "finished" and f.attrs["kind"] == "staggered_coupling"

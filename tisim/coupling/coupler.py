@@ -380,7 +380,8 @@ class StaggeredCoupler:
                  f"{areas['deposited']:.2f} m2{' -> the section stands' if unchanged else ''}")
         if self.writer is not None:
             g = f"stages/{self.stage}"
-            self.writer.write_array(f"{g}/profile_after", prof, units="m")
+            self.writer.write_array(f"{g}/profile_after", prof, units="m", dims=("section_x",),
+                                    long_name="section profile after the stage")
             self.writer.set_attrs(g, **{f"after_{k}": v for k, v in info.items()})
         self.timings["output"] += _time.perf_counter() - t0
         return info
@@ -419,13 +420,17 @@ class StaggeredCoupler:
     # ------------------------------------------------------------------ results and checkpoints
     def write_static(self, w):
         """The section at the start (grid, profile, bed, stones, walls) into a new result."""
-        w.write_array("section/x", self.x_grid, units="m", note="section x (0 at the rubble toe)")
-        w.write_array("section/initial_profile", self.profile0, units="m")
-        w.write_array("section/bed", self.bed, units="m", note="the fixed bed where no stone lies")
+        w.coordinate("section/x", self.x_grid, "m", "section_x", "section x (0 at the rubble toe)")
+        w.write_array("section/initial_profile", self.profile0, units="m", dims=("section_x",),
+                      long_name="initial section profile")
+        w.write_array("section/bed", self.bed, units="m", dims=("section_x",), long_name="fixed bed",
+                      note="the fixed bed where no stone lies")
         s = self.stones.state()
-        w.write_array("section/initial_pos", s["pos"], units="m")
-        w.write_array("section/radius", s["radius"], units="m")
-        w.write_array("section/walls", self.stones.active_walls, units="m", columns="x0, z0, x1, z1")
+        w.write_array("section/initial_pos", s["pos"], units="m", dims=("stone", "xz"),
+                      long_name="initial stone position (x, z)")
+        w.write_array("section/radius", s["radius"], units="m", dims=("stone",), long_name="stone radius")
+        w.write_array("section/walls", self.stones.active_walls, units="m", dims=("wall", "end_xz"),
+                      long_name="wall segments", columns="x0, z0, x1, z1")
         w.set_attrs("section", diameter=self.D, swl=self.swl, x_toe=self.c.x_toe, period=self.period,
                     x_e_sign="positive = recession (shoreward)")
 
@@ -438,10 +443,13 @@ class StaggeredCoupler:
                 del w.f[g]
             self.record.to_hdf5(w.f.require_group(f"{g}/record"))
             zone = next(z for z in fo.porous if z.name == self.c.porous_zone)
-            w.write_array(f"{g}/porous_polygon", np.array(zone.polygon), units="m", note="flume x")
-            w.write_array(f"{g}/gauge/time", gauge_t, units="s")
-            w.write_array(f"{g}/gauge/eta", gauge_eta, units="m", x=self.c.steady.gauge_x)
-            w.write_array(f"{g}/profile_before", self.stage_profile0, units="m")
+            w.write_array(f"{g}/porous_polygon", np.array(zone.polygon), units="m", dims=("vertex", "xz"),
+                          long_name="the section's porous zone in the flume", note="flume x")
+            w.write_array(f"{g}/gauge/time", gauge_t, units="s", dims=("gauge_time",), long_name="time")
+            w.write_array(f"{g}/gauge/eta", gauge_eta, units="m", dims=("gauge_time",), long_name="surface elevation",
+                          x=self.c.steady.gauge_x)
+            w.write_array(f"{g}/profile_before", self.stage_profile0, units="m", dims=("section_x",),
+                          long_name="section profile before the stage")
             w.set_attrs(g, **{k: (json.dumps(v) if isinstance(v, list) else v) for k, v in info.items()},
                         record_phase0_stone_time=self._t_record)
         self.timings["output"] += _time.perf_counter() - t0
@@ -453,11 +461,14 @@ class StaggeredCoupler:
             self.writer.append(f"{g}/waves", row["t_over_T"], units={"x_e": "m", "eroded": "m^2/m",
                                                                        "deposited": "m^2/m", "max_speed": "m/s",
                                                                        "wall_s": "s", "dt": "s"},
+                               time_units="1", time_long_name="wave periods of stone time since the stage's flow record began, (t - t_record)/T",
                                **{k: v for k, v in row.items() if k != "t_over_T"})
             q = len(states)
             for j, s in enumerate(states):
                 tq = (self.wave - 1) + (j + 1) / q
                 self.writer.append(f"{g}/states", tq, units={"pos": "m", "vel": "m/s", "omega": "rad/s"},
+                                   dims={"pos": ("stone", "xz"), "vel": ("stone", "xz"), "omega": ("stone",)},
+                                   time_units="1", time_long_name="wave periods since the stage's first DEM wave",
                                    pos=s["pos"], vel=s["vel"], omega=s["omega"], wave=self.wave)
         self.timings["output"] += _time.perf_counter() - t0
 

@@ -181,12 +181,31 @@ class FlowRecord:
     # ------------------------------------------------------------------ files
     def to_hdf5(self, group):
         """Write into an open h5py group (datasets and attributes, SI units)."""
+        import json
+
         for name in ("x", "z", "u", "w", "F", "eta"):
             if name in group:
                 del group[name]
-            group.create_dataset(name, data=getattr(self, name), compression="gzip")
+        # the window's own axes: x and z are its coordinates (dimension scales), a sample's phase
+        # is j / nt of the period from t0
+        meta = {"x": ("m", ["record_x"], "x of the window's cell centres (section x)"),
+                "z": ("m", ["record_z"], "z of the window's cell centres"),
+                "u": ("m/s", ["record_sample", "record_x", "record_z"], "horizontal velocity"),
+                "w": ("m/s", ["record_sample", "record_x", "record_z"], "vertical velocity"),
+                "F": ("1", ["record_sample", "record_x", "record_z"], "VOF fraction of water"),
+                "eta": ("m", ["record_sample", "record_x"], "surface elevation")}
+        for name, (units, dims, long_name) in meta.items():
+            d = group.create_dataset(name, data=getattr(self, name), compression="gzip")
+            d.attrs.update(units=units, dims=json.dumps(dims), long_name=long_name)
+        for name in ("x", "z"):
+            group[name].attrs["dimension"] = f"record_{name}"
+            group[name].make_scale(f"record_{name}")
+        for name in ("u", "w", "F", "eta"):
+            for k, dim in enumerate(json.loads(group[name].attrs["dims"])[1:], start=1):
+                group[name].dims[k].attach_scale(group[dim.split("_")[1]])
         group.attrs.update(period=self.period, t0=self.t0, kind="FlowRecord",
-                           units="x, z: m; u, w: m/s; eta: m; period, t0: s; F: 1")
+                           units="x, z: m; u, w: m/s; eta: m; period, t0: s; F: 1",
+                           samples=f"sample j at t0 + j period / {self.u.shape[0]}")
 
     @classmethod
     def from_hdf5(cls, group) -> "FlowRecord":
