@@ -33,6 +33,7 @@ Data layout (Taichi ndarrays, so every kernel is compiled once per process, not 
     cells, items            the spatial hash (spatial_hash.py)
 """
 import math
+import os
 
 import numpy as np
 import taichi as ti
@@ -47,7 +48,13 @@ from .spatial_hash import (H_CELL, H_NCX, H_NCZ, H_X0, H_Z0, _cap, cell_coords, 
 from .walls import closest_point, segments_from_polylines
 
 MAX_WALLS_PER_STONE = 6
-SERIAL_BELOW = 8000  # stones: below this one thread (multi-step launches) beats two here (benchmarks/)
+# stones: below this the CPU runs the step on one thread, in multi-step launches.  On this
+# project's 2-core VM one thread beats two at every N measured with the half list (2026-12-15,
+# packed pile: 20k 7.3-8.5e6 against 4.7-4.9e6 particle-steps/s; 80k 5.5-5.9e6 against
+# 5.5-11.9e6, noisy): each parallel loop costs ~100 us of dispatch and the two loops of a step
+# share memory traffic.  With more threads (not measured here) the old threshold stays.
+SERIAL_BELOW_2_THREADS = 50000
+SERIAL_BELOW_MORE_THREADS = 8000
 
 # parameter slots: contact law 0-8 (contact.P_*), body forces 9-16, flow 17-22 (forcing.F_*),
 # hash grid 23-27 (spatial_hash.H_*), domain 28-31, skin 32
@@ -805,7 +812,8 @@ class StoneModel:
         threads = runtime.info().threads
         # a GPU backend (or a test forcing its algorithms) never runs a one-invocation loop
         self._gpu = runtime.parallel_algorithms()
-        self._serial = bool(runtime.is_cpu() and not self._gpu and (n < SERIAL_BELOW or threads == 1))
+        below = SERIAL_BELOW_2_THREADS if (threads or os.cpu_count() or 1) <= 2 else SERIAL_BELOW_MORE_THREADS
+        self._serial = bool(runtime.is_cpu() and not self._gpu and (n < below or threads == 1))
         # GPU: constant launch sizes (a run-time range launches 65536 invocations on Vulkan)
         self._cap = launch_cap(n) if self._gpu else 0
         self._cell_cap = launch_cap(self._grid[3] * self._grid[4] + 1) if self._gpu else 0
