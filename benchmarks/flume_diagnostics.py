@@ -12,6 +12,11 @@
                                                    [--window 42,56] [--columns 0,5,12,20,40]
         the calibration flume's crest-to-trough envelope per column over a window (near-maker
         loss at small steps; --x-max 150 makes the short flume with damping from 75 m)
+    python benchmarks/flume_diagnostics.py runaway [--case irregular|regular5|revetment5]
+                                                  [--flume JSON] [--t-end S]
+        the steep-crest runaway (docs/waves.md): the fastest water over a run and, if it passes
+        50 m/s, when and where (irregular: irregular_calibration --quick; regular5: H = 5 m,
+        T = 7 s in the calibration flume; revetment5: H = 5 m on the revetment, coarse flume)
 """
 from __future__ import annotations
 
@@ -97,6 +102,41 @@ def envelope(a):
     print(" ".join(f"x {m.grid.xc()[c]:.1f} m: {h:.3f}" for c, h in zip(cols, hi - lo)))
 
 
+RUNAWAY_CASES = {
+    # name: (case, quick, flume overrides, default end time [s])
+    "irregular": ("irregular_calibration", True, {}, 280.0),
+    "regular5": ("wave_calibration", False, {"waves": {"height": 5.0, "period": 7.0}}, 60.0),
+    "revetment5": ("revetment_waves", False, {"dx": 2.0, "dz": 0.5, "waves": {"height": 5.0}}, 84.0),
+}
+
+
+def runaway(a):
+    from tisim.case import load_case
+    from tisim.flume.model import FlumeModel
+
+    name, quick, base, t_end = RUNAWAY_CASES[a.case]
+    over = json.loads(a.flume) if a.flume else {}
+    flume = {**base, **over, "waves": {**base.get("waves", {}), **over.get("waves", {})}} if (base or over) else {}
+    if not flume.get("waves"):
+        flume.pop("waves", None)
+    m = FlumeModel(load_case(name, quick=quick, overrides={"flume": flume} if flume else None).options.flume)
+    t_end = a.t_end or t_end
+    fastest, when, where = 0.0, 0.0, ""
+    while m.time < t_end:
+        m.step()
+        if m.step_count % 5 == 0:
+            v = m.diagnostics()["max_speed"]
+            if v > fastest:
+                fastest, when = v, m.time
+            if v > 50.0:
+                where = m._fastest_face()
+                break
+    d = m.diagnostics()
+    print(f"{a.case} ({name}{' --quick' if quick else ''}, flume {flume}): fastest water {fastest:.2f} m/s at "
+          f"t = {when:.1f} s; reached t = {m.time:.1f} s of {t_end:g}; volume error {d['volume_error']:.1e}"
+          + (f"; RUNAWAY: {where}" if where else ""))
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="what", required=True)
@@ -117,11 +157,15 @@ def main(argv=None):
     s.add_argument("--x-max", type=float, default=400.0)
     s.add_argument("--window", default="42,56")
     s.add_argument("--columns", default="0,2,5,8,12,20,30,40,60")
+    s = sub.add_parser("runaway")
+    s.add_argument("--case", choices=sorted(RUNAWAY_CASES), default="irregular")
+    s.add_argument("--flume", default="", help='flume overrides, e.g. {"time": {"safety": 0.2}}')
+    s.add_argument("--t-end", type=float, default=0.0)
     a = ap.parse_args(argv)
     import tisim
 
     tisim.init()
-    {"seiche": seiche, "lin-cm": lin_cm, "dam-break": dam_break, "envelope": envelope}[a.what](a)
+    {"seiche": seiche, "lin-cm": lin_cm, "dam-break": dam_break, "envelope": envelope, "runaway": runaway}[a.what](a)
 
 
 if __name__ == "__main__":

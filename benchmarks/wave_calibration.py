@@ -37,6 +37,9 @@ VARIANTS = {
     # name: (flume overrides, end time [s], analysis window at the gauges [s])
     "auto": ({"dx": 1.0, "dz": 0.25, **GENERIC}, 98.0, WINDOW),
     "small_step": ({"dx": 1.0, "dz": 0.25, **SMALL_STEP}, 98.0, WINDOW),
+    # the shipped step at Courant 0.2 (the steep-crest runaway at 0.4: docs/waves.md)
+    "safety_0.2": ({"dx": 1.0, "dz": 0.25, "time": {"safety": 0.2, "dt_max": 0.1}, "solver": {"tolerance": 1e-7}}, 98.0,
+                   WINDOW),
     "clip_only": ({"dx": 1.0, "dz": 0.25, **GENERIC, "vof_redistribute": False}, 98.0, WINDOW),
     "fixed": ({"dx": 1.0, "dz": 0.25, "time": {"dt": T / 2500}, "solver": {"tolerance": 1e-9}}, 98.0, WINDOW),
     "coarse": ({"dx": 2.0, "dz": 0.5, **GENERIC}, 98.0, WINDOW),

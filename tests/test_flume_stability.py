@@ -96,12 +96,31 @@ def test_nan_is_reported_with_its_cell():
         m.check(GuardOptions())
 
 
+def test_runaway_is_reported_with_its_face_and_the_stable_step():
+    """A water speed past guards.max_speed stops the run with the face where it is (x, z of the
+    face) and, under the automatic step at the default Courant 0.4, the step that is stable on
+    steep crests (docs/waves.md)."""
+    from tisim.flume.layout import F_U
+
+    m = FlumeModel(parse(FlumeOptions, dict(BREAK, time={"safety": 0.4})))
+    m.step()
+    X = m.X.to_numpy()
+    X[F_U, 5, 2] = 80.0
+    m.X.from_numpy(X)
+    m.critical_dt()
+    x, z = m.grid.xf()[5], m.grid.zc()[2]
+    with pytest.raises(FlumeError, match=rf"runaway flow: speed 80 m/s at t = .* s \(step 1\), u = 80 m/s at the "
+                                         rf"x-face \({x:.4g}, {z:.4g}\) m, above guards.max_speed = 50 m/s; steep "
+                                         rf"and breaking crests run away at flume.time.safety = 0.4: try 0.2"):
+        m.check(GuardOptions())
+
+
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, raises=FlumeError,
-                   reason="since the VOF redistribution moves over-fill along the interface normal only (988df36) "
-                          "the bore's thin tip on the slope runs away (62 m/s at t = 52.2 s, x = 301 m; the guard "
-                          "stops the run); with all four neighbours in open water and the normal in the rock it "
-                          "passes, but then Lin (1998) at 1.95 s moves 1.4 mm from 10 to 5 mm cells (docs/flume.md)")
+                   reason="the bore's thin tip on the slope runs away at the default step, flux Courant 0.4 (62 m/s "
+                          "at t = 52.2 s, x = 301 m; the guard stops the run); at Courant 0.2 the same run passes "
+                          "(fastest water 11.1 m/s, volume 5.7e-9).  Not the VOF redistribution alone: an "
+                          "irregular sea runs away at 0.4 with clipping only too (docs/waves.md)")
 def test_five_metre_wave_breaks_on_the_revetment_and_overtops_into_the_damped_basin(record_property):
     """H = 5 m, T = 7 s (far above the paper's 3 m) on the paper's section (coarse flume, 12
     periods): it overtops the crest at +4 m into the basin with the damping zone, and the basin

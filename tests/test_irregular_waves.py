@@ -151,3 +151,20 @@ def test_a_sea_the_grid_cannot_carry_is_refused_with_the_numbers():
         IrregularWave("tma", 3.0, 9.0, DEPTH)
     with pytest.raises(InputError, match="hs = -1"):
         IrregularWave("jonswap", -1.0, 9.0, DEPTH)
+
+
+def test_sea_state_splits_the_band_from_the_long_waves():
+    """sea_state on a record of known parts: two waves in the band (a = 0.5 m at 0.14 Hz, 0.3 m
+    at 0.17 Hz) and a long wave (0.1 m at 0.02 Hz) below it, 1 h at 10 Hz: Hm0 over the band
+    4 sqrt((0.5^2 + 0.3^2)/2) = 1.649 m and the long-wave Hm0 4 sqrt(0.1^2/2) = 0.283 m.  The
+    frequencies lie on the 800 s segments' bins, so both come out exact to rounding (measured
+    1e-16): asserted to 1e-9."""
+    from tisim.diagnostics.spectral import sea_state
+
+    t = np.arange(0.0, 3600.0, 0.1)
+    eta = 0.5 * np.cos(2 * np.pi * 0.14 * t) + 0.3 * np.cos(2 * np.pi * 0.17 * t + 1.0) \
+        + 0.1 * np.cos(2 * np.pi * 0.02 * t + 2.0)
+    s = sea_state(t, eta, 0.0, band=(0.07, 0.3), segments=8)
+    assert s["Hm0"] == pytest.approx(4 * np.sqrt((0.25 + 0.09) / 2), rel=1e-9), s["Hm0"]
+    assert s["Hm0_long"] == pytest.approx(4 * np.sqrt(0.01 / 2), rel=1e-9), s["Hm0_long"]
+    assert s["n"] > 400 and s["Hmax"] > s["H13"] > 0

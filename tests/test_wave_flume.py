@@ -105,6 +105,42 @@ def test_the_flume_makes_the_target_irregular_sea(record_property):
     assert corr > 0.98, f"the flume's record correlates {corr:.3f} with the target sea"
 
 
+@pytest.mark.slow
+def test_irregular_calibration_case_makes_its_sea_at_every_gauge(tmp_path, record_property):
+    """The packaged irregular calibration flume (`irregular_calibration --quick`: the paper's flume
+    at 2 m x 0.5 m, JONSWAP Hs = 3 m, Tp = 7 s, 40 peak periods) run as `tisim run` runs it.  At
+    1, 2 and 3 peak wavelengths, over the window after 80 s (~30 waves), Hm0 over the generated
+    band is compared with the maker's linear sea at the same gauge over the same window (the
+    same phases: what ~30 waves of this sea give there, not the spectrum's Hs).  Measured on
+    this coarse grid (Hs = 6 dz, 20 dx per shortest component): 2.77 / 2.72 / 2.80 m against
+    3.13 / 3.04 / 3.36 m, 11-17 % low (the full case's figures: docs/waves.md); asserted under
+    20 % low and never above the linear sea by more than 5 %, a bound that catches a loss
+    growing or a blow-up.  The long waves below the band (linear generation makes no bound
+    subharmonics, so these are the flume's) stay under 0.1 Hs (measured 0.17-0.19 m)."""
+    from tisim.diagnostics.spectral import sea_state
+    from tisim.io.results import open_results
+    from tisim.scene import Scene
+    from tisim.simulation import Simulation
+
+    case = load_case("irregular_calibration", quick=True)
+    o = case.options.flume
+    w = o.waves
+    sea = w.make(o.wave_depth(), o.gravity)
+    band = tuple(w.f_range)
+    Simulation(Scene(case).build(), tmp_path / "run", log=lambda m: None).run()
+    with open_results(tmp_path / "run" / "result.h5") as r:
+        for g in ("1Lp", "2Lp", "3Lp"):
+            d = r.series(f"flume/probes/{g}")
+            x = float(r.attrs(f"flume/probes/{g}")["x"])
+            s = sea_state(d["time"], d["eta"], 80.0, band=band)
+            want = sea_state(d["time"], sea.eta(x, d["time"]), 80.0, band=band)["Hm0"]
+            record_property(f"Hm0 at {g}: flume / linear sea (m)", f"{s['Hm0']:.3f} / {want:.3f}")
+            record_property(f"long-wave Hm0 at {g} (m)", round(s["Hm0_long"], 3))
+            assert -0.20 < s["Hm0"] / want - 1 < 0.05, \
+                f"Hm0 at {g} is {s['Hm0']:.3f} m, the maker's linear sea there {want:.3f} m ({s['n']} waves after 80 s)"
+            assert s["Hm0_long"] < 0.1 * w.height, f"long waves below the band at {g}: Hm0 {s['Hm0_long']:.3f} m"
+
+
 def test_probe_names_that_would_nest_groups_in_the_results_are_refused():
     from tisim.options import CaseError
 

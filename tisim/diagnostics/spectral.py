@@ -8,6 +8,8 @@ incident/reflected separation.
   third), H1/10, Hmax, mean height and period.
 * :func:`separate_irregular` - Mansard & Funke (1980) per frequency of the record's Fourier
   series over three or more gauges: incident and reflected spectra, Hm0 of each, K_r.
+* :func:`sea_state` - all of a gauge's figures over a window, with the long-wave part below
+  the generated band.
 
 A record sampled at uneven times (the flume's automatic step) is first interpolated linearly
 onto a uniform one at its median step.
@@ -117,3 +119,22 @@ def separate_irregular(t, etas, positions, depth: float, f_range=None, g: float 
     hR = 4.0 * np.sqrt(np.sum(SR[use]) * df)
     return dict(f=f[use], S_incident=SI[use], S_reflected=SR[use], Hm0_incident=float(hI), Hm0_reflected=float(hR),
                 Kr=float(hR / hI), interpolated=float(1.0 - good.sum() / use.sum()))
+
+
+def sea_state(t, eta, t_start: float, t_end: float = np.inf, band=None, segments: int = 8) -> dict:
+    """A gauge record's sea state over [t_start, t_end]: the spectral parameters of
+    :func:`spectral_parameters` over ``band`` (f_lo, f_hi) [Hz] (the generated band; default all
+    f), the zero-crossing statistics of :func:`wave_statistics`, and ``Hm0_long`` = 4 sqrt(m0)
+    below f_lo (long waves the maker did not ask for: free or bound subharmonics).  Also the
+    spectrum itself (``f``, ``S``)."""
+    t = np.asarray(t, float)
+    eta = np.asarray(eta, float)
+    sel = (t >= t_start) & (t <= t_end)
+    f, S = spectrum(t[sel], eta[sel], segments=segments)
+    out = spectral_parameters(f, S, band)
+    out.update(wave_statistics(t, eta, t_start, t_end))
+    lo = band[0] if band is not None else 0.0
+    low = (f > 0.0) & (f < lo)
+    out["Hm0_long"] = float(4.0 * np.sqrt(np.trapezoid(S[low], f[low]))) if low.sum() > 1 else 0.0
+    out["f"], out["S"] = f, S
+    return out

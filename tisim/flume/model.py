@@ -417,9 +417,23 @@ class FlumeModel:
                              f"flume.max_volume_drift = {self.options.max_volume_drift:g}): cut {d['cut_loss']:.3g} m^2, "
                              f"added {d['cut_gain']:.3g} m^2")
         if d["max_speed"] > guards.max_speed:
-            raise FlumeError(f"runaway flow: speed {d['max_speed']:.4g} m/s {where}, above guards.max_speed = "
-                             f"{guards.max_speed:g} m/s")
+            hint = ""
+            if not self.fixed_dt and self.options.time.safety > 0.2:
+                hint = (f"; steep and breaking crests run away at flume.time.safety = {self.options.time.safety:g}: "
+                        "try 0.2 (docs/waves.md)")
+            raise FlumeError(f"runaway flow: speed {d['max_speed']:.4g} m/s {where}, {self._fastest_face()}, above "
+                             f"guards.max_speed = {guards.max_speed:g} m/s{hint}")
         return d
+
+    def _fastest_face(self) -> str:
+        """Where the fastest face velocity is (for the runaway message): 'u = ... m/s at the x-face
+        (x, z) m' (numpy; only when a guard fails)."""
+        f, g = self.fields(), self.grid
+        iu = np.unravel_index(np.argmax(np.abs(f["u"])), f["u"].shape)
+        iw = np.unravel_index(np.argmax(np.abs(f["w"])), f["w"].shape)
+        if abs(f["u"][iu]) >= abs(f["w"][iw]):
+            return f"u = {f['u'][iu]:.4g} m/s at the x-face ({g.xf()[iu[0]]:.4g}, {g.zc()[iu[1]]:.4g}) m"
+        return f"w = {f['w'][iw]:.4g} m/s at the z-face ({g.xc()[iw[0]]:.4g}, {g.zf()[iw[1]]:.4g}) m"
 
     # ------------------------------------------------------------------ checkpoint
     def state_dict(self) -> dict:
