@@ -94,6 +94,25 @@ def test_every_group_of_the_coupled_result_opens_in_xarray(run):
     assert waves["time"].attrs["units"] == "1" and waves["x_e"].attrs["units"] == "m"
 
 
+def test_the_coupled_result_exports_its_stones_for_paraview(run, tmp_path):
+    """Issue 16, part 2: a coupled result's stone states (per stage and wave) export as one XDMF
+    time series, time = stage - 1 + waves into the stage; meshio reads the last state back."""
+    meshio = pytest.importorskip("meshio")
+    from tisim.io.export import export_xdmf
+
+    got = export_xdmf(run["out"] / "result.h5", tmp_path / "c")
+    with h5py.File(run["out"] / "result.h5", "r") as f:
+        n_states = sum(f[f"stages/{k}/states/time"].shape[0] for k in f["stages"])
+        last = f[f"stages/{max(f['stages'], key=int)}/states/pos"][-1]
+    assert got["stone_times"] == n_states and "flume_times" not in got
+    with meshio.xdmf.TimeSeriesReader(tmp_path / "c_stones.xdmf") as r:
+        r.read_points_cells()
+        times = [r.read_data(k)[0] for k in range(r.num_steps)]
+        _, pd, _ = r.read_data(r.num_steps - 1)
+    assert np.all(np.diff(times) > 0), "one monotone time axis over the stages"
+    assert np.array_equal(pd["position"][:, :2], last)
+
+
 def test_results_hold_every_stage(run):
     with h5py.File(run["out"] / "result.h5", "r") as f:
         assert f.attrs["status"] == "finished" and f.attrs["kind"] == "staggered_coupling"

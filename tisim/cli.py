@@ -127,6 +127,25 @@ def cmd_render(args) -> int:
     return 0
 
 
+def cmd_export(args) -> int:
+    from pathlib import Path
+
+    from .io.export import export_xdmf
+
+    result = Path(args.result)
+    if not result.is_file():
+        from .errors import InputError
+
+        raise InputError(f"export: {result}: no such result file")
+    prefix = Path(args.out) if args.out else result.parent / "paraview" / result.stem
+    got = export_xdmf(result, prefix)
+    for f in got["files"]:
+        print(f)
+    parts = [f"{got[k]} {k.split('_')[0]} times" for k in ("flume_times", "stone_times") if k in got]
+    print(f"exported {', '.join(parts)}: open the .xdmf files in ParaView (XDMF reader; keep the .h5 beside them)")
+    return 0
+
+
 def cmd_cases(args) -> int:
     from .case import load_case, packaged_scenes
 
@@ -192,6 +211,12 @@ def _parser() -> argparse.ArgumentParser:
     d.add_argument("--every", type=_positive_int, default=1, help="use every k-th snapshot")
     d.add_argument("--color", default=None, help="colour quantity (default: the case's)")
     d.set_defaults(func=cmd_render)
+    e = sub.add_parser("export", help="a result's flume fields and stones as XDMF + HDF5 for ParaView")
+    e.add_argument("result")
+    e.add_argument("--format", default="xdmf", choices=("xdmf",), help="XDMF 3 with HDF5 heavy data (the one built)")
+    e.add_argument("--out", default=None, help="file prefix: PREFIX.h5, PREFIX_flume.xdmf, PREFIX_stones.xdmf "
+                   "(default: paraview/result beside the result)")
+    e.set_defaults(func=cmd_export)
     c = sub.add_parser("cases", help="list the packaged case files")
     c.set_defaults(func=cmd_cases)
     o = sub.add_parser("options", help="print the case-file reference (every key, default, unit, bounds)")
