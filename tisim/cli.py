@@ -62,16 +62,15 @@ def cmd_run(args) -> int:
         info = _init(args)
         sim = Simulation.restart(args.restart, args.out, case=case, command_line=cmdline, overwrite=args.overwrite)
         out = sim.out_dir
-        print(f"[tisim] continuing {args.restart} on {info.arch}, float{info.precision}; output in {out}",
-              file=sys.stderr)
+        sim.log(f"continuing {args.restart} on {info.arch}, float{info.precision}; output in {out}")
     else:
         case = load_case(args.case or DEFAULT_CASE, quick=args.quick)  # validated before anything is allocated
         _check_quick(case, args)
         out = claim_output_folder(args.out or DEFAULT_OUT, overwrite=args.overwrite)
         info = _init(args)
-        print(f"[tisim] case {case.name} ({'quick' if args.quick else 'full'}) on {info.arch}, "
-              f"float{info.precision}; output in {out}", file=sys.stderr)
         sim = Simulation(Scene(case).build(), out, command_line=cmdline, overwrite=args.overwrite)
+        sim.log(f"case {case.name} ({'quick' if args.quick else 'full'}) on {info.arch}, "
+                f"float{info.precision}; output in {out}")
     summary = sim.run()
     print(f"result: {summary.result}")
     if summary.details:
@@ -189,6 +188,9 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--arch", default="cpu", choices=("cpu", "gpu", "cuda", "vulkan"))
     p.add_argument("--precision", default="64", choices=("64", "32"))
     p.add_argument("--threads", type=_positive_int, default=None, help="CPU threads (default: all)")
+    p.add_argument("--log-level", default="INFO", choices=("DEBUG", "INFO", "WARNING", "ERROR"),
+                   help="lines of the 'tisim' logger shown on stderr (default INFO; a run keeps every line "
+                        "in its result's /log either way)")
     sub = p.add_subparsers(dest="cmd", required=True)
     r = sub.add_parser("run", help="run a case (default: the built-in default case)")
     r.add_argument("case", nargs="?", help=f"case file or packaged scene name (default: {DEFAULT_CASE}); with "
@@ -237,6 +239,9 @@ def main(argv=None) -> int:
     from .simulation import SimulationError
 
     args = _parser().parse_args(argv)
+    from .simulation import configure_logging
+
+    configure_logging(args.log_level)
     _one_line_warnings()
     try:
         return args.func(args)

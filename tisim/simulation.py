@@ -27,6 +27,7 @@ Status of ``result.h5``: ``running``, ``finished`` (end reached), ``stopped`` (`
 """
 from __future__ import annotations
 
+import logging
 import math
 import shutil
 import signal
@@ -77,8 +78,47 @@ class RunSummary:
         return n_items * self.steps / self.wall_run if self.wall_run > 0 else math.nan
 
 
+LOGGER = logging.getLogger("tisim")
+_BAR = {"active": 0}  # progress bars on the terminal now (log lines then go through tqdm.write)
+
+
+class LogHandler(logging.StreamHandler):
+    """tisim's console handler: ``[tisim] message`` on stderr; while a progress bar is on the
+    terminal the line is written through ``tqdm.write`` so the bar is redrawn below it."""
+
+    def __init__(self):
+        super().__init__(sys.stderr)
+        self.setFormatter(logging.Formatter("[tisim] %(message)s"))
+
+    def emit(self, record):
+        self.stream = sys.stderr  # the current one (a test's capture, a redirected stderr)
+        if _BAR["active"]:
+            from tqdm import tqdm
+
+            try:
+                tqdm.write(self.format(record), file=sys.stderr)
+            except Exception:  # noqa: BLE001 - logging must not raise
+                self.handleError(record)
+        else:
+            super().emit(record)
+
+
+def configure_logging(level: str = "INFO") -> logging.Logger:
+    """The ``tisim`` logger at ``level`` with tisim's console handler (the CLI's ``--log-level``);
+    it then does not propagate to the root logger, so a line is printed once."""
+    if not any(isinstance(h, LogHandler) for h in LOGGER.handlers):
+        LOGGER.addHandler(LogHandler())
+    LOGGER.setLevel(getattr(logging, str(level).upper()))
+    LOGGER.propagate = False
+    return LOGGER
+
+
 def _default_log(msg: str):
-    print(f"[tisim] {msg}", file=sys.stderr, flush=True)
+    """A run's log line on the ``tisim`` logger (INFO).  With no handler configured anywhere
+    (a script that never set up logging) tisim's console handler is added, so the line shows."""
+    if not LOGGER.handlers and not logging.getLogger().handlers:
+        configure_logging("INFO")
+    LOGGER.info(msg)
 
 
 class _Progress:
@@ -97,6 +137,7 @@ class _Progress:
             self.bar = tqdm(total=max(t_end - t0, 0.0), unit="s", unit_scale=False, desc="simulated",
                             bar_format="{l_bar}{bar}| {n:.3f}/{total:.3f} s [{elapsed}<{remaining}]")
             self.shown = t0
+            _BAR["active"] += 1
 
     def update(self, t: float, step: int, extra: str = ""):
         if self.mode == "bar":
@@ -115,6 +156,8 @@ class _Progress:
     def close(self):
         if self.bar is not None:
             self.bar.close()
+            self.bar = None
+            _BAR["active"] = max(_BAR["active"] - 1, 0)
 
 
 class _StopOnSignal:
@@ -172,7 +215,8 @@ class Simulation:
         self.scene = scene
         self.case = scene.case
         self.options = scene.options
-        self.log = log or _default_log
+        self._user_log = log or _default_log
+        self._log_buffer: list[tuple[float, str]] = []  # lines before result.h5 is open
         self.command_line = command_line
         if not scene.models:
             scene.build()
@@ -193,6 +237,38 @@ class Simulation:
         self._checkpoint_written = False
         self._continued_from: Path | None = None
         self._wall0 = _time.perf_counter()
+
+    # ------------------------------------------------------------------ log
+    def log(self, msg: str):
+        """A log line: to the run's log callable (default: the ``tisim`` logger) and into the
+        result's ``/log`` record (simulated time, message), buffered until result.h5 is open."""
+        self._user_log(msg)
+        t = float(getattr(getattr(self, "model", None), "time", 0.0) or 0.0)
+        if getattr(self, "writer", None) is not None:
+            self.writer.append_log(t, msg)
+        else:
+            self._log_buffer.append((t, msg))
+
+    def _flush_log_after_close(self):
+        """The lines said after result.h5 was closed (the run's last line, figure messages) into
+        its log, the file reopened for that only (its status is not touched)."""
+        if self._log_buffer and self.writer is None and self.result_path is not None and self.result_path.exists():
+            try:
+                w = ResultsWriter(self.result_path, mode="a")
+            except OSError:  # noqa: BLE001 - a log line must not fail a finished run
+                return
+            try:
+                for t, msg in self._log_buffer:
+                    w.append_log(t, msg)
+                self._log_buffer.clear()
+            finally:
+                w.close()
+
+    def _flush_log(self):
+        if self.writer is not None:
+            for t, msg in self._log_buffer:
+                self.writer.append_log(t, msg)
+            self._log_buffer.clear()
 
     # ------------------------------------------------------------------ properties
     @property
@@ -276,6 +352,7 @@ class Simulation:
                     static_frames(self.out_dir, self.model, self.options.output, self.options.run.name)
         if self.phased:
             self.model.writer = self.writer
+        self._flush_log()
 
     def _warmup(self):
         """Compile the kernels before the timed run (a zero-length step changes no state)."""
@@ -466,6 +543,7 @@ class Simulation:
                  + (f" ({message})" if message else "")
                  + (f"; continue with: {summary.continue_command}" if status in ("interrupted", "stopped")
                     and summary.continue_command else ""))
+        self._flush_log_after_close()
         return summary
 
     def _record_failure(self):

@@ -155,9 +155,30 @@ class ResultsWriter:
             ds[k:] = value
         self.f.flush()
 
+    def append_log(self, time: float, message: str):
+        """One line of the run's log into the ``/log`` record: ``time`` (simulated, s) and
+        ``message`` (UTF-8 text).  A restart appends to it; nothing in it is ever dropped."""
+        g = self.f.require_group("log")
+        if "message" not in g:
+            self._record_dataset(g, "time", (), np.float64, 256, None, {}, None, None, "s", "simulated time")
+            ds = g.create_dataset("message", shape=(0,), maxshape=(None,), dtype=h5py.string_dtype(), chunks=(256,))
+            ds.attrs["units"] = ""
+            ds.attrs["dims"] = json.dumps(["time"])
+            ds.attrs["long_name"] = "log line"
+            ds.dims[0].attach_scale(g["time"])
+        for name, value in (("time", float(time)), ("message", str(message))):
+            ds = g[name]
+            k = ds.shape[0]
+            ds.resize(k + 1, axis=0)
+            ds[k] = value
+        self.f.flush()
+
     def truncate_after(self, time: float, eps: float = 1e-9):
-        """Drop rows later than ``time`` in every record (used when restarting from a checkpoint)."""
+        """Drop rows later than ``time`` in every record but the log (used when restarting from a
+        checkpoint: the log keeps what the interrupted run said)."""
         def visit(name, obj):
+            if name == "log":
+                return
             if isinstance(obj, h5py.Group) and "time" in obj:
                 t = obj["time"][...]
                 keep = int(np.searchsorted(t, time + eps, side="right"))
