@@ -145,6 +145,34 @@ def cmd_export(args) -> int:
     return 0
 
 
+def cmd_sweep(args) -> int:
+    from .case import load_case
+    from .errors import InputError
+    from .sweep import members, parse_set, plot_summary, sweep
+
+    try:
+        import distributed  # noqa: F401
+    except ImportError:
+        raise InputError("tisim sweep runs its members on dask.distributed: pip install 'tisim[sweep]'") from None
+    sets = dict(parse_set(item) for item in args.set)
+    for m in members(sets, args.seeds):  # every member's case validated before anything runs
+        load_case(args.case, quick=args.quick, overrides=m["overrides"])
+    rows = sweep(args.case, sets, seeds=args.seeds, out=args.out, quick=args.quick, scheduler=args.scheduler,
+                 workers=args.workers, progress=True)
+    done = sum(r["status"] == "finished" for r in rows)
+    reused = sum(bool(r.get("reused")) for r in rows)
+    print(f"{len(rows)} members: {done} finished ({reused} reused), {len(rows) - done} not; "
+          f"summary: {args.out}/summary.csv, summary.h5")
+    for r in rows:
+        if r["status"] != "finished":
+            print(f"  {r['name']}: {r['status']}: {r.get('message', '')}")
+    outputs = sorted({k for r in rows for k in r.get("outputs", {})})
+    want = args.plot or ("x_e_final_D" if "x_e_final_D" in outputs else (outputs[0] if outputs else None))
+    if sets and want:
+        print(f"figure: {plot_summary(rows, next(iter(sets)), want, f'{args.out}/sweep.png')}")
+    return 0 if done == len(rows) else EXIT_RUN_STOPPED
+
+
 def cmd_cases(args) -> int:
     from .case import load_case, packaged_scenes
 
@@ -219,6 +247,17 @@ def _parser() -> argparse.ArgumentParser:
     e.add_argument("--out", default=None, help="file prefix: PREFIX.h5, PREFIX_flume.xdmf, PREFIX_stones.xdmf "
                    "(default: paraview/result beside the result)")
     e.set_defaults(func=cmd_export)
+    w = sub.add_parser("sweep", help="a case over option values and seeds, each member a run, on Dask")
+    w.add_argument("case", help="case file or packaged scene name")
+    w.add_argument("--set", action="append", default=[], metavar="KEY=V1,V2,...",
+                   help="an option and its values (repeatable: every combination is a member)")
+    w.add_argument("--seeds", type=_positive_int, default=1, help="seeds 1..N per combination (run.seed)")
+    w.add_argument("--out", required=True, help="folder: one sub-folder per member, summary.csv/.h5, sweep.png")
+    w.add_argument("--quick", action="store_true", help="the case's [quick] overrides")
+    w.add_argument("--scheduler", default=None, help="address of a running Dask scheduler (default: a LocalCluster)")
+    w.add_argument("--workers", type=_positive_int, default=None, help="LocalCluster workers (default: one per core)")
+    w.add_argument("--plot", default=None, help="output to plot against the first swept option")
+    w.set_defaults(func=cmd_sweep)
     c = sub.add_parser("cases", help="list the packaged case files")
     c.set_defaults(func=cmd_cases)
     o = sub.add_parser("options", help="print the case-file reference (every key, default, unit, bounds)")
