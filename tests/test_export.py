@@ -75,3 +75,22 @@ def test_export_of_a_file_without_snapshots_is_refused(tmp_path, capsys):
     assert main(["export", str(p), "--out", str(tmp_path / "x")]) == 2
     assert "no flume or stone snapshots to export" in capsys.readouterr().err
     assert main(["export", str(tmp_path / "missing.h5")]) == 2
+    assert sorted(q.name for q in tmp_path.iterdir()) == ["empty.h5"], "a refused export writes nothing"
+
+
+def test_export_never_writes_over_the_result_or_a_foreign_file(tmp_path, capsys):
+    """--out pointing at the result itself, or at a file that is not an earlier export, is
+    refused and the files are left as they were; an earlier export of the prefix is replaced."""
+    Simulation(Scene.from_case(STONES).build(), tmp_path / "s", log=lambda m: None).run()
+    result = tmp_path / "s" / "result.h5"
+    before = result.read_bytes()
+    assert main(["export", str(result), "--out", str(tmp_path / "s" / "result")]) == 2
+    assert "is the result being exported" in capsys.readouterr().err
+    assert result.read_bytes() == before, "the result is untouched"
+    mine = tmp_path / "mine.h5"
+    mine.write_bytes(b"not an export")
+    assert main(["export", str(result), "--out", str(tmp_path / "mine")]) == 2
+    assert "is not an earlier tisim export" in capsys.readouterr().err
+    assert mine.read_bytes() == b"not an export"
+    assert main(["export", str(result), "--out", str(tmp_path / "pv")]) == 0
+    assert main(["export", str(result), "--out", str(tmp_path / "pv")]) == 0, "an earlier export is replaced"

@@ -37,6 +37,12 @@ def _attribute(name: str, center: str, kind: str, item: str) -> str:
     return f'<Attribute Name="{name}" AttributeType="{kind}" Center="{center}">{item}</Attribute>'
 
 
+def _grid(name: str, t: float, topology: str, geometry: str, attributes: list[str]) -> str:
+    """One time of a series: a uniform grid with its Time, Topology, Geometry and Attributes."""
+    return (f'<Grid Name="{name}" GridType="Uniform"><Time Value="{float(t)!r}"/>{topology}'
+            f'<Geometry GeometryType="XYZ">{geometry}</Geometry>' + "".join(attributes) + "</Grid>")
+
+
 def _xdmf(name: str, grids: list[str]) -> str:
     return ('<?xml version="1.0"?>\n<Xdmf Version="3.0">\n<Domain>\n'
             f'<Grid Name="{name}" GridType="Collection" CollectionType="Temporal">\n' + "\n".join(grids)
@@ -59,6 +65,8 @@ def _flume(res, out: h5py.File, h5name: str) -> tuple[str, int] | None:
     snap = res["flume/snapshots"]
     times = snap["time"][...]
     nc = nx * nz
+    topology = (f'<Topology TopologyType="Quadrilateral" NumberOfElements="{nc}">'
+                f'{_item(h5name, "/flume/cells", cells.shape, "Int")}</Topology>')
     grids = []
     for j, t in enumerate(times):
         u, w = snap["u"][j].astype(float), snap["w"][j].astype(float)
@@ -73,11 +81,7 @@ def _flume(res, out: h5py.File, h5name: str) -> tuple[str, int] | None:
                  _attribute("p", "Cell", "Scalar", _item(h5name, g["p"].name, (nc,))),
                  _attribute("velocity", "Cell", "Vector", _item(h5name, g["velocity"].name, (nc, 3))),
                  _attribute("gamma_v", "Cell", "Scalar", _item(h5name, "/flume/gamma_v", (nc,)))]
-        grids.append(f'<Grid Name="flume" GridType="Uniform"><Time Value="{float(t)!r}"/>'
-                     f'<Topology TopologyType="Quadrilateral" NumberOfElements="{nc}">'
-                     f'{_item(h5name, "/flume/cells", cells.shape, "Int")}</Topology>'
-                     f'<Geometry GeometryType="XYZ">{_item(h5name, "/flume/points", points.shape)}</Geometry>'
-                     + "".join(attrs) + "</Grid>")
+        grids.append(_grid("flume", t, topology, _item(h5name, "/flume/points", points.shape), attrs))
     return _xdmf("flume", grids), len(times)
 
 
@@ -107,6 +111,8 @@ def _stones(res, out: h5py.File, h5name: str) -> tuple[str, int] | None:
     n = len(radius)
     out["stones/radius"] = np.asarray(radius, float)
     out["stones/topology"] = np.arange(n, dtype=np.int64)
+    topology = (f'<Topology TopologyType="Polyvertex" NumberOfElements="{n}" NodesPerElement="1">'
+                f'{_item(h5name, "/stones/topology", (n,), "Int")}</Topology>')
     grids = []
     for j, (t, pos, vel, om) in enumerate(rows):
         g = out.require_group(f"stones/step{j:06d}")
@@ -117,35 +123,63 @@ def _stones(res, out: h5py.File, h5name: str) -> tuple[str, int] | None:
                  _attribute("velocity", "Node", "Vector", _item(h5name, g["velocity"].name, (n, 3))),
                  _attribute("omega", "Node", "Scalar", _item(h5name, g["omega"].name, (n,))),
                  _attribute("position", "Node", "Vector", _item(h5name, g["points"].name, (n, 3)))]
-        grids.append(f'<Grid Name="stones" GridType="Uniform"><Time Value="{float(t)!r}"/>'
-                     f'<Topology TopologyType="Polyvertex" NumberOfElements="{n}" NodesPerElement="1">'
-                     f'{_item(h5name, "/stones/topology", (n,), "Int")}</Topology>'
-                     f'<Geometry GeometryType="XYZ">{_item(h5name, g["points"].name, (n, 3))}</Geometry>'
-                     + "".join(attrs) + "</Grid>")
+        grids.append(_grid("stones", t, topology, _item(h5name, g["points"].name, (n, 3)), attrs))
     return _xdmf("stones", grids), len(rows)
+
+
+def _has_stones(res) -> bool:
+    return "stones/snapshots" in res or ("stages" in res and any("states" in res[f"stages/{k}"]
+                                                                 for k in res["stages"]))
+
+
+def _refuse_foreign(path: Path, result: Path, h5name: str):
+    """Refuse to write over the result itself or over a file that is not an earlier export."""
+    if not path.exists():
+        return
+    if path.resolve() == result.resolve():
+        raise InputError(f"export: {path} is the result being exported; choose another --out")
+    if path.suffix == ".h5":
+        try:
+            with h5py.File(path, "r") as f:
+                ours = "tisim_export" in f.attrs
+        except OSError:
+            ours = False
+    else:
+        text = path.read_text(errors="replace")[:4000]
+        ours = '<Xdmf Version="3.0">' in text and f"{h5name}:" in text
+    if not ours:
+        raise InputError(f"export: {path} exists and is not an earlier tisim export; choose another --out "
+                         "(nothing was written)")
 
 
 def export_xdmf(result, prefix) -> dict:
     """Write PREFIX.h5, PREFIX_flume.xdmf and / or PREFIX_stones.xdmf from ``result`` (a
-    result.h5); returns {"files": [...], "flume_times": n, "stone_times": n}."""
+    result.h5); returns {"files": [...], "flume_times": n, "stone_times": n}.  Refused before
+    anything is written (:class:`~tisim.errors.InputError`) when the result has nothing to
+    export or a target file is the result itself or not an earlier export (an export of the same
+    prefix is replaced)."""
     from .results import open_results
 
-    prefix = Path(prefix)
-    prefix.parent.mkdir(parents=True, exist_ok=True)
-    h5path = prefix.with_suffix(".h5")
-    written, counts = [], {}
-    with open_results(result) as res, h5py.File(h5path, "w") as out:
-        for name, build in (("flume", _flume), ("stones", _stones)):
-            got = build(res, out, h5path.name)
-            if got is None:
-                continue
-            text, n = got
-            path = prefix.parent / f"{prefix.name}_{name}.xdmf"
-            path.write_text(text)
-            written.append(path)
-            counts[f"{'flume' if name == 'flume' else 'stone'}_times"] = n
-    if not written:
-        h5path.unlink(missing_ok=True)
+    result, prefix = Path(result), Path(prefix)
+    h5path = prefix.parent / f"{prefix.name}.h5"
+    targets = {"flume": prefix.parent / f"{prefix.name}_flume.xdmf",
+               "stones": prefix.parent / f"{prefix.name}_stones.xdmf"}
+    with open_results(result) as res:
+        wanted = [name for name, has in (("flume", "flume/snapshots" in res), ("stones", _has_stones(res))) if has]
+    if not wanted:
         raise InputError(f"{result}: no flume or stone snapshots to export (/flume/snapshots, /stones/snapshots "
                          "or /stages/K/states)")
+    for path in [h5path] + [targets[n] for n in wanted]:
+        _refuse_foreign(path, result, h5path.name)
+    prefix.parent.mkdir(parents=True, exist_ok=True)
+    written, counts = [], {}
+    with open_results(result) as res, h5py.File(h5path, "w") as out:
+        out.attrs["tisim_export"] = str(result)
+        for name, build in (("flume", _flume), ("stones", _stones)):
+            if name not in wanted:
+                continue
+            text, n = build(res, out, h5path.name)
+            targets[name].write_text(text)
+            written.append(targets[name])
+            counts[f"{'flume' if name == 'flume' else 'stone'}_times"] = n
     return dict(files=[h5path] + written, **counts)
