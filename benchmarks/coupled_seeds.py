@@ -29,19 +29,17 @@ def result_path(quick: bool, tag: str = "") -> Path:
 
 
 def parse_sets(items) -> dict:
-    """``["a.b.c=0.2", ...]`` -> nested overrides {"a": {"b": {"c": 0.2}}} (values parsed as TOML)."""
-    import tomllib
+    """``["a.b.c=0.2", ...]`` -> nested overrides {"a": {"b": {"c": 0.2}}} (values parsed as TOML;
+    one value per key: a variant, not a sweep)."""
+    from tisim.case import _merge
+    from tisim.sweep import nested, parse_set
 
     out: dict = {}
     for item in items or []:
-        key, sep, value = item.partition("=")
-        if not sep:
-            raise SystemExit(f"--set {item!r}: expected KEY=VALUE")
-        node = out
-        *path, last = key.strip().split(".")
-        for k in path:
-            node = node.setdefault(k, {})
-        node[last] = tomllib.loads(f"v = {value.strip()}")["v"]
+        key, values = parse_set(item)
+        if len(values) != 1:
+            raise SystemExit(f"--set {item!r}: one value per key here (tisim sweep takes several)")
+        out = _merge(out, nested(key, values[0]))
     return out
 
 

@@ -12,21 +12,7 @@ from tisim.io.results import open_results  # noqa: E402
 from tisim.scene import Scene  # noqa: E402
 from tisim.simulation import Simulation  # noqa: E402
 
-STONES = '''
-[run]
-name = "small"
-end_time = 0.1
-seed = 3
-progress = "none"
-[output]
-state_every = 0.05
-diagnostics_every = 20
-animation = "none"
-[stones]
-domain = { x = [-0.5, 4.5], z = [-0.5, 6.0] }
-fill = { region = [[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]], lattice = "square", spacing = 1.2, jitter = 0.1 }
-walls = [ { points = [[0.0, 6.0], [0.0, 0.0], [4.0, 0.0], [4.0, 6.0]] } ]
-'''
+from bad_inputs import STONES  # noqa: E402  (a small stone case: discs falling in a box for 0.1 s)
 
 
 def groups_with_data(path):

@@ -43,7 +43,8 @@ def parse_set(item: str) -> tuple[str, list]:
     return key.strip(), out
 
 
-def _nested(key: str, value) -> dict:
+def nested(key: str, value) -> dict:
+    """``("a.b.c", v)`` -> {"a": {"b": {"c": v}}} (a case override)."""
     node: dict = {}
     top = node
     *path, last = key.split(".")
@@ -53,16 +54,11 @@ def _nested(key: str, value) -> dict:
     return top
 
 
-def _merge(a: dict, b: dict) -> dict:
-    out = dict(a)
-    for k, v in b.items():
-        out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
-    return out
-
-
 def members(sets: dict, seeds: int) -> list[dict]:
     """The members: every combination of the swept values, times seeds 1 ... ``seeds``; each with
     its folder name, values, seed and case overrides."""
+    from .case import _merge
+
     keys = list(sets)
     out = []
     for combo in itertools.product(*[sets[k] for k in keys]):
@@ -70,7 +66,7 @@ def members(sets: dict, seeds: int) -> list[dict]:
             values = dict(zip(keys, combo))
             over: dict = {"run": {"seed": seed}}
             for k, v in values.items():
-                over = _merge(over, _nested(k, v))
+                over = _merge(over, nested(k, v))
             name = "_".join(f"{k.rsplit('.', 1)[-1]}={v}" for k, v in values.items()) or "case"
             name = re.sub(r"[^A-Za-z0-9=._-]", "-", f"{name}_seed{seed}")
             out.append(dict(name=name, values=values, seed=seed, overrides=over))

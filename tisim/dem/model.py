@@ -197,6 +197,14 @@ def _link_pairs(nb: I1, link: I1, maxnb: ti.template(), serial: ti.template(), c
 
 # ---------------------------------------------------------------------- one step
 @ti.func
+def _stone(si: ti.template(), i):
+    """Stone i's state vector, position, full-step velocity estimate v^n and spin (see the module
+    docstring: the half kick of the last acceleration added to the half-step velocity)."""
+    s = si[i]
+    return s, ti.Vector([s[0], s[1]]), ti.Vector([s[2] + s[6], s[3] + s[7]]), s[5] + s[8]
+
+
+@ti.func
 def _pair_forces(si: ti.template(), prop: ti.template(), nb: ti.template(), hist: ti.template(),
                  pf: ti.template(), par: ti.template(), dt, maxnb: ti.template(), serial: ti.template(),
                  nested: ti.template(), cap: ti.template()):
@@ -214,10 +222,7 @@ def _pair_forces(si: ti.template(), prop: ti.template(), nb: ti.template(), hist
         if ti.static(cap != 0):
             if i >= n:
                 continue
-        s = si[i]
-        xi = ti.Vector([s[0], s[1]])
-        vi = ti.Vector([s[2] + s[6], s[3] + s[7]])  # full-step estimate v^n
-        wi = s[5] + s[8]
+        s, xi, vi, wi = _stone(si, i)
         pi_ = prop[i]
         ri = pi_[0]
         mi = pi_[1]
@@ -298,10 +303,7 @@ def _one_step(si: ti.template(), so: ti.template(), prop: ti.template(), aux: ti
         if ti.static(cap != 0):
             if i >= n:
                 continue
-        s = si[i]
-        xi = ti.Vector([s[0], s[1]])
-        vi = ti.Vector([s[2] + s[6], s[3] + s[7]])  # full-step estimate v^n
-        wi = s[5] + s[8]
+        s, xi, vi, wi = _stone(si, i)
         pi_ = prop[i]
         if pi_[3] > 0.5:  # fixed stone
             for q in ti.static([2, 3, 5, 6, 7, 8]):

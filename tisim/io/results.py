@@ -101,14 +101,8 @@ class ResultsWriter:
             ds.attrs["units"] = units.get(name, "")
             _name_axes(ds, (dims or {}).get(name), (long_names or {}).get(name), record=True)
             ds.dims[0].attach_scale(g["time"])
-            self._attach_rows(ds)
+            self._attach(ds)  # the row axes ("time" has no coordinate array there)
         return ds
-
-    def _attach_rows(self, ds):
-        for k, dim in enumerate(json.loads(ds.attrs["dims"])[1:], start=1):
-            path = self._coords.get(dim)
-            if path is not None and self.f[path].shape[0] == ds.shape[k]:
-                ds.dims[k].attach_scale(self.f[path])
 
     def append(self, group: str, time: float, units: dict | None = None, dims: dict | None = None,
                long_names: dict | None = None, time_units: str = "s", time_long_name: str = "time", **arrays):
@@ -161,11 +155,8 @@ class ResultsWriter:
         g = self.f.require_group("log")
         if "message" not in g:
             self._record_dataset(g, "time", (), np.float64, 256, None, {}, None, None, "s", "simulated time")
-            ds = g.create_dataset("message", shape=(0,), maxshape=(None,), dtype=h5py.string_dtype(), chunks=(256,))
-            ds.attrs["units"] = ""
-            ds.attrs["dims"] = json.dumps(["time"])
-            ds.attrs["long_name"] = "log line"
-            ds.dims[0].attach_scale(g["time"])
+            self._record_dataset(g, "message", (), h5py.string_dtype(), 256, None, {}, None,
+                                 {"message": "log line"}, "s", "")
         for name, value in (("time", float(time)), ("message", str(message))):
             ds = g[name]
             k = ds.shape[0]
@@ -275,10 +266,11 @@ class Results:
         for name, ds in g.items():
             if not isinstance(ds, h5py.Dataset):
                 continue
-            dims = json.loads(ds.attrs["dims"]) if "dims" in ds.attrs else (
-                (["time"] if ds.maxshape and ds.maxshape[0] is None and name != "time" else [])
-                + [f"{name}_dim{k}" for k in range(ds.ndim - (1 if ds.maxshape and ds.maxshape[0] is None
-                                                            and name != "time" else 0))])
+            if "dims" in ds.attrs:
+                dims = json.loads(ds.attrs["dims"])
+            else:  # a dataset written without names (by hand, or by an older tisim)
+                record = bool(ds.maxshape and ds.maxshape[0] is None and name != "time")
+                dims = ["time"] * record + [f"{name}_dim{k}" for k in range(ds.ndim - record)]
             attrs = {k: _attr(v) for k, v in ds.attrs.items() if k not in ("dims", "DIMENSION_LIST", "CLASS",
                                                                             "NAME", "REFERENCE_LIST")}
             var = xr.Variable(dims, ds[...], attrs=attrs)
