@@ -143,7 +143,7 @@ def test_smagorinsky_eddy_viscosity_of_a_uniform_shear():
     X = m.X.to_numpy()
     X[F_U] = S * m.grid.zc()[None, :]
     m.X.from_numpy(X)
-    momentum.predictor(m.C, m.X, m.Z, m.par, m.bc, 1e-4, m.no_slip, m.left, m.right, m.top, True, m.serial,
+    momentum.predictor(m.C, m.X, m.Z, m.par, m.bc, 1e-4, m.no_slip, m.left, m.right, m.top, True, m.advective, m.serial,
                        m.dims)
     nut = m.C.to_numpy()[C_NUT][5:15, 2:-2]
     want = cs ** 2 * 0.1 * 0.05 * S

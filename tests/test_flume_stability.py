@@ -98,8 +98,8 @@ def test_nan_is_reported_with_its_cell():
 
 def test_runaway_is_reported_with_its_face_and_the_stable_step():
     """A water speed past guards.max_speed stops the run with the face where it is (x, z of the
-    face) and, under the automatic step at the default Courant 0.4, the step that is stable on
-    steep crests (docs/waves.md)."""
+    face) and, under the automatic step at the default Courant 0.4, a smaller step to try
+    (docs/waves.md)."""
     from tisim.flume.layout import F_U
 
     m = FlumeModel(parse(FlumeOptions, dict(BREAK, time={"safety": 0.4})))
@@ -110,20 +110,75 @@ def test_runaway_is_reported_with_its_face_and_the_stable_step():
     m.critical_dt()
     x, z = m.grid.xf()[5], m.grid.zc()[2]
     with pytest.raises(FlumeError, match=rf"runaway flow: speed 80 m/s at t = .* s \(step 1\), u = 80 m/s at the "
-                                         rf"x-face \({x:.4g}, {z:.4g}\) m, above guards.max_speed = 50 m/s; steep "
-                                         rf"and breaking crests run away at flume.time.safety = 0.4: try 0.2"):
+                                         rf"x-face \({x:.4g}, {z:.4g}\) m, above guards.max_speed = 50 m/s; a smaller "
+                                         rf"step than flume.time.safety = 0.4 may hold it: try 0.2"):
         m.check(GuardOptions())
 
 
+@pytest.mark.parametrize("form, bits", [("advective", 3), ("advective_u", 1), ("conservative", 0)])
+def test_surface_momentum_of_a_uniform_stream_has_no_spurious_source(form, bits):
+    """A uniform stream over a surface row of alternating liquid (F = 0.7) and surface cells
+    (F = 0.3), each surface cell's far faces carrying a velocity that is not solenoidal there (as
+    extended velocities are).  u.grad u = 0 in a uniform stream, so the advective form must keep
+    the stream to round-off: u~ = U on the row's u-faces (u = U, w only on the surface cells'
+    tops), and w~ = W - g dt on the z-faces below the surface cells (w = W, u only on their
+    right sides; the liquid cells' sides are interior faces and are not checked).  The flux form adds the hidden source -dt V div, div the face volume's divergence =
+    half the surface cell's: the term that made steep crests run away (docs/waves.md).  Each form
+    (the default "advective", u-faces only, the flux form) against its closed form."""
+    import tisim
+    from tisim.flume import momentum
+    from tisim.flume.layout import F_U, F_UT
+
+    tisim.init()
+    dx = dz = 0.01
+    m = FlumeModel(parse(FlumeOptions, dict(x=[0.0, 0.2], z=[0.0, 0.1], dx=dx, dz=dz, viscosity=0.0,
+                                            surface_momentum=form, water={"level": 0.05})))
+    assert m.advective == bits
+    nx, ks, dt, g = m.grid.nx, 5, 0.01, 9.81
+    surface = np.arange(nx) % 2 == 1
+    far = np.where(surface, 0.2 * (1.0 + np.arange(nx) / nx), 0.0)  # on surface cells only
+
+    def predict(u, w, u_row=None, w_row=None):
+        C, X, Z = m.C.to_numpy(), m.X.to_numpy(), m.Z.to_numpy()
+        C[C_F, :, ks] = np.where(surface, 0.3, 0.7)
+        C[C_F, :, ks + 1:] = 0.0
+        X[F_U], Z[F_U] = u, w
+        X[F_U, 0] = X[F_U, nx] = 0.0  # the side walls
+        if u_row is not None:
+            X[F_U, :, ks] = u_row
+        if w_row is not None:
+            Z[F_U, :, ks + 1] = w_row
+        m.C.from_numpy(C), m.X.from_numpy(X), m.Z.from_numpy(Z)
+        momentum.predictor(m.C, m.X, m.Z, m.par, m.bc, dt, m.no_slip, m.left, m.right, m.top, m.smagorinsky,
+                           m.advective, m.serial, m.dims)
+        return m.X.to_numpy()[F_UT], m.Z.to_numpy()[F_UT]
+
+    def check(name, got, want, stream):
+        err = np.max(np.abs(got - want))
+        assert err < 1e-12 * stream, (f"{form}: {name} on the surface row departs from its closed form by {err:.3g} "
+                                      f"m/s (the uniform stream's spurious acceleration there: "
+                                      f"{np.max(np.abs(got - want)) / dt:.3g} m/s^2)")
+
+    U, W = 0.5, 0.3
+    ut, _ = predict(U, 0.0, w_row=far)
+    div = 0.5 * (far[1:nx - 2] + far[2:nx - 1]) / dz  # face i (2 .. nx-2, clear of the walls): cells i-1, i
+    check("u~", ut[2:nx - 1, ks], U - (0.0 if bits & 1 else dt * U * div), U)
+    # w-faces at the bottom of the surface row; u = U_i + far on its sides: the surface cell's divergence
+    u_row = np.zeros(nx + 1)
+    u_row[1:nx + 1] = np.where(surface, far, 0.0)  # the right face of each surface cell
+    _, wt = predict(0.0, W, u_row=u_row)
+    i = np.arange(1, nx - 1, 2)  # z-faces (i, ks) below a surface cell (the liquid cells' are interior faces)
+    div_w = 0.5 * (u_row[i + 1] - u_row[i]) / dx  # their volumes: cells (i, ks-1) liquid and (i, ks)
+    check("w~", wt[i, ks], W - g * dt - (0.0 if bits & 2 else dt * W * div_w), W)
+    if not bits & 1:
+        assert np.max(np.abs(ut[2:nx - 1, ks] - U)) > 0.1 * dt * U * np.max(div), "the flux form shows the source"
+
+
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, raises=FlumeError,
-                   reason="the bore's thin tip on the slope runs away at the default step, flux Courant 0.4 (62 m/s "
-                          "at t = 52.2 s, x = 301 m; the guard stops the run); at Courant 0.2 the same run passes "
-                          "(fastest water 11.1 m/s, volume 5.7e-9).  Not the VOF redistribution alone: an "
-                          "irregular sea runs away at 0.4 with clipping only too (docs/waves.md)")
 def test_five_metre_wave_breaks_on_the_revetment_and_overtops_into_the_damped_basin(record_property):
     """H = 5 m, T = 7 s (far above the paper's 3 m) on the paper's section (coarse flume, 12
-    periods): it overtops the crest at +4 m into the basin with the damping zone, and the basin
+    periods, the default step, flux Courant 0.4; it ran away at 52 s, 62 m/s, with the flux form
+    of the surface momentum, docs/waves.md): it overtops the crest at +4 m into the basin with the damping zone, and the basin
     drains through the porous mound between overtoppings.  Asserted: water volume within 1e-3,
     the largest water speed below 25 m/s (breaking bores, not a blow-up), the basin gains more
     than 5 m^2/m at its fullest, and in the last two periods its volume falls by more than

@@ -24,9 +24,11 @@ def run_gauges(overrides, t_end, every=2):
 
 def test_wave_maker_generates_the_theoretical_height_and_keeps_the_volume(record_property):
     """Coarse flume (2 m x 0.5 m cells), Stokes 5th H = 3 m, T = 7 s, the default step (flux Courant
-    0.4, dt <= 0.1 s: 0.095 s here): the height one cell from the maker is the theory's within 0.5 %
-    (measured -0.28 %; at fixed steps of 0.0125 ... 0.1 s it spans +0.23 % ... -0.24 %, a first
-    cell's error and the record sampled every second step; with dt <= 0.05 s it was within 5e-4),
+    0.4, dt <= 0.1 s: 0.095 s here): the height one cell from the maker is the theory's within 1 %
+    (measured -0.62 %; -0.29 % and -0.18 % at 3 and 5 m.  With the flux form of the surface
+    momentum before 2026-12-20 it was -0.28 % there and the tolerance 0.5 %: the advective form
+    that keeps steep crests stable costs ~0.3 % here, docs/waves.md; at fixed steps of
+    0.0125 ... 0.1 s the flux form spanned +0.23 % ... -0.24 %),
     the period within 0.5 %, and with definition 2 the water volume does not creep (within 2e-4
     after 6 periods; measured 3e-8 with the VOF redistribution)."""
     over = {"flume": {"dx": 2.0, "dz": 0.5, "probes": [{"name": "maker", "x": 1.0}]}}
@@ -35,7 +37,7 @@ def test_wave_maker_generates_the_theoretical_height_and_keeps_the_volume(record
     record_property("height one cell from the maker (m)", f"{zc['H']:.5f}")
     record_property("period (s)", f"{zc['T']:.5f}")
     record_property("volume error", f"{m.diagnostics()['volume_error']:.1e}")
-    assert zc["H"] == pytest.approx(3.0, rel=5e-3), f"generated height {zc['H']:.5f} m"
+    assert zc["H"] == pytest.approx(3.0, rel=0.01), f"generated height {zc['H']:.5f} m"
     assert zc["T"] == pytest.approx(7.0, rel=0.005), f"period {zc['T']:.4f} s"
     assert abs(m.diagnostics()["volume_error"]) < 2e-4, f"volume error {m.diagnostics()['volume_error']:.2e}"
 

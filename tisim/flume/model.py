@@ -165,6 +165,8 @@ class FlumeModel:
         self.dims = (nx, nz) if self.gpu else 0
         self.no_slip = 1 if o.wall_slip == "no_slip" else 0
         self.smagorinsky = o.eddy_viscosity == "smagorinsky"
+        # which faces beside a non-liquid cell take the advective form (bit 1: u, bit 2: w)
+        self.advective = {"advective_u": 1, "advective": 3, "conservative": 0}[o.surface_momentum]
         f = runtime.np_real()
         nd = lambda dtype, *shape: runtime.ndarray("flume", dtype, shape)  # noqa: E731
         self.C = nd("f", NC, nx, nz)
@@ -288,7 +290,7 @@ class FlumeModel:
             # time-centred q(t + dt/2) dt (at t + dt the height one cell from the maker fell with the
             # step, -0.8 % at dt = 0.1 s on the 2 m grid; at the middle -0.2 %)
             self.wave_maker.fill(self, self.time + 0.5 * dt)
-        momentum.predictor(self.C, self.X, self.Z, self.par, self.bc, dt, self.no_slip, L, R, T, self.smagorinsky, s,
+        momentum.predictor(self.C, self.X, self.Z, self.par, self.bc, dt, self.no_slip, L, R, T, self.smagorinsky, self.advective, s,
                            self.dims)
         pressure.assemble(self.C, self.X, self.Z, self.par, self.mg, self.lv, dt, L, R, T, s, self.dims)
         if not self.jacobi:
@@ -419,7 +421,7 @@ class FlumeModel:
         if d["max_speed"] > guards.max_speed:
             hint = ""
             if not self.fixed_dt and self.options.time.safety > 0.2:
-                hint = (f"; steep and breaking crests run away at flume.time.safety = {self.options.time.safety:g}: "
+                hint = (f"; a smaller step than flume.time.safety = {self.options.time.safety:g} may hold it: "
                         "try 0.2 (docs/waves.md)")
             raise FlumeError(f"runaway flow: speed {d['max_speed']:.4g} m/s {where}, {self._fastest_face()}, above "
                              f"guards.max_speed = {guards.max_speed:g} m/s{hint}")

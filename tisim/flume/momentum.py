@@ -66,9 +66,18 @@ def _w_at(Z: ti.template(), i, k, nx, sgn_left, sgn_right):
 
 @ti.kernel
 def predictor(C: ND, X: ND, Z: ND, par: ND, bc: ND, dt: float, no_slip: ti.i32, left: ti.template(),
-              right: ti.template(), top: ti.template(), smagorinsky: ti.template(), serial: ti.template(),
-              dims: ti.template()):
-    """u~, w~ and the pressure coefficient beta on every face that holds or touches water."""
+              right: ti.template(), top: ti.template(), smagorinsky: ti.template(), advective: ti.template(),
+              serial: ti.template(), dims: ti.template()):
+    """u~, w~ and the pressure coefficient beta on every face that holds or touches water.
+
+    ``advective`` (bits: 1 u-faces, 2 w-faces; flume.surface_momentum): on a face beside a cell
+    that is not liquid (the free surface), the flux form less u times the discrete divergence of
+    the face's control volume, i.e. the advective form u.grad u.  That volume's divergence is the
+    mean of its two cells' (exactly, for lambda = 1), zero in a liquid cell after the solve but
+    not in a surface cell, whose far faces hold extended velocities; the flux form's hidden
+    -u div(u) is then a source that drove the top cells of steep crests forward until the flow
+    ran away (docs/waves.md).  Interior faces (both cells liquid) keep the flux form, which the
+    porous law needs (lambda_x u is not solenoidal where C_M != 1)."""
     nx, nz = grid_dims(C, dims)
     dx = par[P_DX]
     dz = par[P_DZ]
@@ -113,6 +122,11 @@ def predictor(C: ND, X: ND, Z: ND, par: ND, bc: ND, dt: float, no_slip: ti.i32, 
             vb = 0.5 * (Z[F_L, i - 1, k] * Z[F_U, i - 1, k] + Z[F_L, i, k] * Z[F_U, i, k])
             vt = 0.5 * (Z[F_L, i - 1, k + 1] * Z[F_U, i - 1, k + 1] + Z[F_L, i, k + 1] * Z[F_U, i, k + 1])
             adv += (_blend(a, vt, uc, uu) - _blend(a, vb, ud, uc)) / dz
+            if ti.static(advective & 1):
+                if C[C_F, i - 1, k] < 0.5 or C[C_F, i, k] < 0.5:
+                    xl = 0.5 * (X[F_L, i - 1, k] * ul + X[F_L, i, k] * uc)
+                    xr = 0.5 * (X[F_L, i, k] * uc + X[F_L, i + 1, k] * ur)
+                    adv -= uc * ((xr - xl) / dx + (vt - vb) / dz)
             nu = nu0
             if ti.static(smagorinsky):
                 nu += 0.5 * (C[C_NUT, i - 1, k] + C[C_NUT, i, k])
@@ -145,6 +159,11 @@ def predictor(C: ND, X: ND, Z: ND, par: ND, bc: ND, dt: float, no_slip: ti.i32, 
             ul_ = 0.5 * (X[F_L, i, k - 1] * X[F_U, i, k - 1] + X[F_L, i, k] * X[F_U, i, k])
             ur_ = 0.5 * (X[F_L, i + 1, k - 1] * X[F_U, i + 1, k - 1] + X[F_L, i + 1, k] * X[F_U, i + 1, k])
             adv += (_blend(a, ur_, wc, wr) - _blend(a, ul_, wl, wc)) / dx
+            if ti.static(advective & 2):
+                if C[C_F, i, k - 1] < 0.5 or C[C_F, i, k] < 0.5:
+                    zd = 0.5 * (Z[F_L, i, k - 1] * wd + Z[F_L, i, k] * wc)
+                    zu = 0.5 * (Z[F_L, i, k] * wc + Z[F_L, i, k + 1] * wu)
+                    adv -= wc * ((zu - zd) / dz + (ur_ - ul_) / dx)
             nu = nu0
             if ti.static(smagorinsky):
                 nu += 0.5 * (C[C_NUT, i, k - 1] + C[C_NUT, i, k])

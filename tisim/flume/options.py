@@ -143,6 +143,11 @@ class FlumeOptions:
     advection_blend: float = opt(0.2, ge=0.0, le=1.0, doc="alpha of the donor scheme: 1 upwind, 0 central (CADMAS VP-DONOR 0.2)")
     vof_parallel_flux: str = opt("van_leer", choices=("upwind", "van_leer"),
                                  doc="VOF flux along an interface (F of the donor in CADMAS: upwind; van_leer: limited second order)")
+    surface_momentum: str = opt("advective", choices=("advective", "advective_u", "conservative"),
+                                doc="momentum advection on faces beside a cell that is not liquid (F < 1/2): advective: "
+                                    "u.grad u (the flux form less the velocity times the face volume's divergence); "
+                                    "advective_u: on u-faces only; conservative: the flux form everywhere (before "
+                                    "2026-12-20; it runs away on steep crests at flux Courant 0.4, docs/waves.md)")
     vof_redistribute: bool = opt(True, doc="move a cell's over- or under-fill (F > 1 or F < 0 after the fluxes) to its emptier or fuller neighbour along the interface normal before the cut (CADMAS-SURF vf_fmod1); false: clip only")
     eddy_viscosity: str = opt("none", choices=("none", "smagorinsky"), doc="eddy viscosity model")
     smagorinsky_constant: float = opt(0.1, ge=0.0, doc="C_s of nu_t = (C_s sqrt(dx dz))^2 |S|")
