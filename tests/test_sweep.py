@@ -59,6 +59,22 @@ def test_a_sweep_of_four_tiny_members_on_a_local_cluster(tmp_path, capsys):
     assert rows["max_speed=100_seed1"]["status"] == "finished", text
 
 
+def test_a_member_whose_process_dies_is_recorded_as_failed(tmp_path, monkeypatch):
+    """Each member runs in a child process; one that ends without writing its record (here the
+    interpreter itself fails: /bin/false) is a failed row with the exit status, kept on disk."""
+    import sys
+
+    from tisim.sweep import run_member
+
+    case = tmp_path / "small.toml"
+    case.write_text(STONES)
+    m = members({"stones.contact.friction": [0.3]}, seeds=1)[0]
+    monkeypatch.setattr(sys, "executable", "/bin/false")
+    row = run_member(str(case), m, str(tmp_path / "sw"))
+    assert row["status"] == "failed" and "ended with status 1" in row["message"], row
+    assert json.loads((tmp_path / "sw" / m["name"] / "member.json").read_text())["status"] == "failed"
+
+
 def test_a_sweep_with_an_unknown_key_is_refused_before_anything_runs(tmp_path, capsys):
     case = tmp_path / "small.toml"
     case.write_text(STONES)

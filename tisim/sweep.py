@@ -91,9 +91,16 @@ def _outputs(result: Path, details: dict) -> dict:
     return out
 
 
-def run_member(case: str, member: dict, out: str, quick: bool = False, threads: int = 1) -> dict:
-    """One member in this process (a Dask task): its row.  Reused when ``out/<name>/member.json``
-    says it finished with the same overrides; a failure is a row with status "failed"."""
+def run_member(case: str, member: dict, out: str, quick: bool = False, threads: int = 1,
+               isolate: bool = True) -> dict:
+    """One member (a Dask task): its row.  Reused when ``out/<name>/member.json`` says it
+    finished with the same overrides; a failure is a row with status "failed".
+
+    ``isolate`` (default): the run goes in a child process (``python -m tisim.sweep``), so that
+    it runs as a plain ``tisim run`` does, not beside the Dask worker's event loop and
+    heartbeats in one interpreter (its many kernel launches hold the GIL: the members ran
+    1.2-1.3x slower in the worker, docs/runs.md), and a crash of Taichi's runtime is the
+    member's failure, not the worker's."""
     folder = Path(out) / member["name"]
     record = folder / "member.json"
     if record.exists():
@@ -104,6 +111,31 @@ def run_member(case: str, member: dict, out: str, quick: bool = False, threads: 
                 return dict(old, reused=True)
         except (OSError, ValueError):
             pass
+    if not isolate:
+        return _run_member_here(case, member, out, quick, threads)
+    import subprocess
+    import sys
+
+    t0 = time.perf_counter()
+    record.unlink(missing_ok=True)
+    job = json.dumps(dict(case=case, member=member, out=str(out), quick=quick, threads=threads))
+    proc = subprocess.run([sys.executable, "-m", "tisim.sweep", job], capture_output=True, text=True)
+    try:
+        return json.loads(record.read_text())
+    except (OSError, ValueError):  # the child died before writing its record
+        tail = (proc.stderr or proc.stdout or "").strip().splitlines()[-1:] or ["no output"]
+        row = dict(name=member["name"], values=member["values"], seed=member["seed"], overrides=member["overrides"],
+                   quick=quick, case=case, reused=False, status="failed", outputs={},
+                   message=f"the member's process ended with status {proc.returncode}: {tail[0]}",
+                   wall_s=time.perf_counter() - t0)
+        folder.mkdir(parents=True, exist_ok=True)
+        record.write_text(json.dumps(row, indent=1, default=float))
+        return row
+
+
+def _run_member_here(case: str, member: dict, out: str, quick: bool, threads: int) -> dict:
+    """The member's run in this process; writes and returns its row."""
+    folder = Path(out) / member["name"]
     row = dict(name=member["name"], values=member["values"], seed=member["seed"], overrides=member["overrides"],
                quick=quick, case=case, reused=False)
     t0 = time.perf_counter()
@@ -124,7 +156,7 @@ def run_member(case: str, member: dict, out: str, quick: bool = False, threads: 
         row.update(status="failed", message=f"{type(exc).__name__}: {exc}".splitlines()[0], outputs={})
     row["wall_s"] = time.perf_counter() - t0
     folder.mkdir(parents=True, exist_ok=True)
-    record.write_text(json.dumps(row, indent=1, default=float))
+    (folder / "member.json").write_text(json.dumps(row, indent=1, default=float))
     return row
 
 
@@ -245,3 +277,10 @@ def plot_summary(rows: list[dict], key: str, output: str, path) -> Path:
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+if __name__ == "__main__":  # a member's child process (run_member with isolate)
+    import sys
+
+    _job = json.loads(sys.argv[1])
+    _run_member_here(_job["case"], _job["member"], _job["out"], _job["quick"], _job["threads"])
