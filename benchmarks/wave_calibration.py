@@ -7,7 +7,7 @@ the compile (the first step) and reported as the median over the periods after t
 ramp (each period is one repeat).  ``--long`` adds the 25-period run of the case as shipped
 with the issue's calibration figures (period, mean-level drift, reflection).
 
-    python benchmarks/wave_calibration.py [--variants auto,small_step,clip_only,conservative,advective_uw,coarse,upwind_vof,fixed,fine_x,
+    python benchmarks/wave_calibration.py [--variants auto,small_step,clip_only,conservative,advective_u,coarse,upwind_vof,fixed,fine_x,
                                            fixed_0.01,fixed_0.01_clip_only]
                                           [--long [--long-small]] [--out benchmarks/results/wave_calibration.json]
     python benchmarks/wave_calibration.py --report A.json [B.json ...]   # table + plot from results
@@ -42,9 +42,9 @@ VARIANTS = {
                    WINDOW),
     "clip_only": ({"dx": 1.0, "dz": 0.25, **GENERIC, "vof_redistribute": False}, 98.0, WINDOW),
     # the surface momentum in the flux form (before 2026-12-20: it ran away on steep crests) and
-    # with the advective form on the w-faces as well (docs/waves.md)
+    # with the advective form on the u-faces only (docs/waves.md)
     "conservative": ({"dx": 1.0, "dz": 0.25, **GENERIC, "surface_momentum": "conservative"}, 98.0, WINDOW),
-    "advective_uw": ({"dx": 1.0, "dz": 0.25, **GENERIC, "surface_momentum": "advective"}, 98.0, WINDOW),
+    "advective_u": ({"dx": 1.0, "dz": 0.25, **GENERIC, "surface_momentum": "advective_u"}, 98.0, WINDOW),
     "fixed": ({"dx": 1.0, "dz": 0.25, "time": {"dt": T / 2500}, "solver": {"tolerance": 1e-9}}, 98.0, WINDOW),
     "coarse": ({"dx": 2.0, "dz": 0.5, **GENERIC}, 98.0, WINDOW),
     "fine_x": ({"dx": 0.5, "dz": 0.25, **GENERIC}, 98.0, WINDOW),
