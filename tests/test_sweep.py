@@ -75,6 +75,33 @@ def test_a_member_whose_process_dies_is_recorded_as_failed(tmp_path, monkeypatch
     assert json.loads((tmp_path / "sw" / m["name"] / "member.json").read_text())["status"] == "failed"
 
 
+def test_a_member_left_running_by_its_worker_stops_with_a_checkpoint(tmp_path):
+    """A member's child process whose parent (the Dask worker) is gone is not left running: it
+    takes SIGTERM, finishes the step, keeps its checkpoint and records itself as interrupted
+    (here the parent is a shell that exits once the run has begun writing)."""
+    import subprocess
+    import sys
+    import time
+
+    case = tmp_path / "small.toml"
+    case.write_text(STONES)
+    m = members({"run.end_time": [1.0e4]}, seeds=1)[0]  # far longer than the test waits
+    out = tmp_path / "sw"
+    job = json.dumps(dict(case=str(case), member=m, out=str(out), quick=False, threads=1))
+    folder = out / m["name"]
+    script = (f'"{sys.executable}" -m tisim.sweep "$0" & while [ ! -f "{folder}/result.h5" ]; do sleep 0.2; done; '
+              "sleep 1")
+    t0 = time.perf_counter()
+    subprocess.run(["sh", "-c", script, job], check=True, timeout=300)
+    record = folder / "member.json"
+    while not record.exists() and time.perf_counter() - t0 < 300:
+        time.sleep(0.5)
+    row = json.loads(record.read_text())
+    assert row["status"] == "interrupted" and "SIGTERM" in row["message"], row
+    assert (folder / "checkpoint.h5").exists(), "the interrupted member keeps its checkpoint"
+    assert row["time"] < 1.0e4
+
+
 def test_a_sweep_with_an_unknown_key_is_refused_before_anything_runs(tmp_path, capsys):
     case = tmp_path / "small.toml"
     case.write_text(STONES)

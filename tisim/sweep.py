@@ -279,8 +279,29 @@ def plot_summary(rows: list[dict], key: str, output: str, path) -> Path:
     return path
 
 
+def _stop_when_orphaned(every: float = 1.0):
+    """In a member's child process: when the worker that started it is gone (the sweep stopped
+    or killed: the parent pid changes), SIGTERM this process, so the run finishes its step,
+    writes its checkpoint and is marked interrupted (docs/runs.md), instead of running on
+    unseen.  A daemon thread."""
+    import signal
+    import threading
+
+    parent = os.getppid()
+
+    def watch():
+        while True:
+            time.sleep(every)
+            if os.getppid() != parent:
+                os.kill(os.getpid(), signal.SIGTERM)
+                return
+
+    threading.Thread(target=watch, daemon=True, name="tisim-orphan-watch").start()
+
+
 if __name__ == "__main__":  # a member's child process (run_member with isolate)
     import sys
 
+    _stop_when_orphaned()
     _job = json.loads(sys.argv[1])
     _run_member_here(_job["case"], _job["member"], _job["out"], _job["quick"], _job["threads"])
