@@ -175,7 +175,9 @@ def quick_seeds():
 @pytest.mark.slow
 def test_coupled_claims_over_seeds(quick_seeds, record_property):
     """The paper's claims on the quick case over eight packing seeds (one run's x_e carries several
-    D of chaos; the flume hot-started).  Measured 2026-12-15 (seeds 1-8, 898 s on 2 cores):
+    D of chaos; the flume hot-started).  Measured 2026-12-15 with the flux form of the flume's
+    surface momentum (seeds 1-8, 898 s on 2 cores; the figures below); passed again 2026-12-20 on
+    the advective form (872 s on that session's 2-core AMD VM, TISIM_CACHE=off):
 
     * iterated stages erode more than one pass: the eroded area grows from stage 1 to the end in
       every seed (asserted > 0; the least growth rounded to +0.00 m^2/m: in two seeds the section
