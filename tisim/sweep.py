@@ -175,8 +175,14 @@ def sweep(case: str, sets: dict, seeds: int = 1, out="runs/sweep", quick: bool =
     if scheduler:
         client = Client(scheduler)
     else:
-        cluster = LocalCluster(n_workers=int(workers or os.cpu_count() or 1), threads_per_worker=1,
-                               processes=True, dashboard_address=None)
+        import dask
+
+        # the members run in child processes: the workers only wait, so their statistical
+        # profiler (a stack sample every 10 ms) is ~6 % of a core each for nothing
+        with dask.config.set({"distributed.worker.profile.enabled": False,
+                              "distributed.admin.system-monitor.interval": "5s"}):
+            cluster = LocalCluster(n_workers=int(workers or os.cpu_count() or 1), threads_per_worker=1,
+                                   processes=True, dashboard_address=None)
         client = Client(cluster)
     try:
         futures = {client.submit(run_member, case, m, str(out), quick, 1, pure=False, key=f"tisim-{m['name']}"): k
