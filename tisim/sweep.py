@@ -91,12 +91,17 @@ def _outputs(result: Path, details: dict) -> dict:
     return out
 
 
-def run_member(case: str, member: dict, out: str, quick: bool = False, threads: int = 1,
-               isolate: bool = True) -> dict:
+def _row(case: str, member: dict, quick: bool) -> dict:
+    """The start of a member's row: what it is, before it runs."""
+    return dict(name=member["name"], values=member["values"], seed=member["seed"], overrides=member["overrides"],
+                quick=quick, case=case, reused=False)
+
+
+def run_member(case: str, member: dict, out: str, quick: bool = False, threads: int = 1) -> dict:
     """One member (a Dask task): its row.  Reused when ``out/<name>/member.json`` says it
     finished with the same overrides; a failure is a row with status "failed".
 
-    ``isolate`` (default): the run goes in a child process (``python -m tisim.sweep``), so that
+    The run goes in a child process (``python -m tisim.sweep``), so that
     it runs as a plain ``tisim run`` does, not beside the Dask worker's event loop and
     heartbeats in one interpreter (its many kernel launches hold the GIL: the members ran
     1.2-1.3x slower in the worker, docs/runs.md), and a crash of Taichi's runtime is the
@@ -111,8 +116,6 @@ def run_member(case: str, member: dict, out: str, quick: bool = False, threads: 
                 return dict(old, reused=True)
         except (OSError, ValueError):
             pass
-    if not isolate:
-        return _run_member_here(case, member, out, quick, threads)
     import subprocess
     import sys
 
@@ -124,8 +127,7 @@ def run_member(case: str, member: dict, out: str, quick: bool = False, threads: 
         return json.loads(record.read_text())
     except (OSError, ValueError):  # the child died before writing its record
         tail = (proc.stderr or proc.stdout or "").strip().splitlines()[-1:] or ["no output"]
-        row = dict(name=member["name"], values=member["values"], seed=member["seed"], overrides=member["overrides"],
-                   quick=quick, case=case, reused=False, status="failed", outputs={},
+        row = dict(_row(case, member, quick), status="failed", outputs={},
                    message=f"the member's process ended with status {proc.returncode}: {tail[0]}",
                    wall_s=time.perf_counter() - t0)
         folder.mkdir(parents=True, exist_ok=True)
@@ -134,10 +136,9 @@ def run_member(case: str, member: dict, out: str, quick: bool = False, threads: 
 
 
 def _run_member_here(case: str, member: dict, out: str, quick: bool, threads: int) -> dict:
-    """The member's run in this process; writes and returns its row."""
+    """The member's run in this process (the child's body); writes and returns its row."""
     folder = Path(out) / member["name"]
-    row = dict(name=member["name"], values=member["values"], seed=member["seed"], overrides=member["overrides"],
-               quick=quick, case=case, reused=False)
+    row = _row(case, member, quick)
     t0 = time.perf_counter()
     try:
         import tisim
@@ -305,7 +306,7 @@ def _stop_when_orphaned(every: float = 1.0):
     threading.Thread(target=watch, daemon=True, name="tisim-orphan-watch").start()
 
 
-if __name__ == "__main__":  # a member's child process (run_member with isolate)
+if __name__ == "__main__":  # a member's child process (run_member)
     import sys
 
     _stop_when_orphaned()

@@ -113,9 +113,9 @@ def predictor(C: ND, X: ND, Z: ND, par: ND, bc: ND, dt: float, no_slip: ti.i32, 
             u = X[F_U, i, k]
             # d(lambda_x u u)/dx from cell-centre fluxes
             ul, uc, ur = X[F_U, i - 1, k], u, X[F_U, i + 1, k]
-            fl = _blend(a, 0.5 * (X[F_L, i - 1, k] * ul + X[F_L, i, k] * uc), ul, uc)
-            fr = _blend(a, 0.5 * (X[F_L, i, k] * uc + X[F_L, i + 1, k] * ur), uc, ur)
-            adv = (fr - fl) / dx
+            xl = 0.5 * (X[F_L, i - 1, k] * ul + X[F_L, i, k] * uc)  # lambda_x u at the centres
+            xr = 0.5 * (X[F_L, i, k] * uc + X[F_L, i + 1, k] * ur)
+            adv = (_blend(a, xr, uc, ur) - _blend(a, xl, ul, uc)) / dx
             # d(lambda_z w u)/dz from corner fluxes
             ud = _u_at(X, i, k - 1, nz, sgn, top)
             uu = _u_at(X, i, k + 1, nz, sgn, top)
@@ -124,8 +124,6 @@ def predictor(C: ND, X: ND, Z: ND, par: ND, bc: ND, dt: float, no_slip: ti.i32, 
             adv += (_blend(a, vt, uc, uu) - _blend(a, vb, ud, uc)) / dz
             if ti.static(advective & 1):
                 if C[C_F, i - 1, k] < 0.5 or C[C_F, i, k] < 0.5:
-                    xl = 0.5 * (X[F_L, i - 1, k] * ul + X[F_L, i, k] * uc)
-                    xr = 0.5 * (X[F_L, i, k] * uc + X[F_L, i + 1, k] * ur)
                     adv -= uc * ((xr - xl) / dx + (vt - vb) / dz)
             nu = nu0
             if ti.static(smagorinsky):
@@ -148,9 +146,9 @@ def predictor(C: ND, X: ND, Z: ND, par: ND, bc: ND, dt: float, no_slip: ti.i32, 
         if wet:
             w = Z[F_U, i, k]
             wd, wc, wu = Z[F_U, i, k - 1], w, Z[F_U, i, k + 1]
-            fd = _blend(a, 0.5 * (Z[F_L, i, k - 1] * wd + Z[F_L, i, k] * wc), wd, wc)
-            fu = _blend(a, 0.5 * (Z[F_L, i, k] * wc + Z[F_L, i, k + 1] * wu), wc, wu)
-            adv = (fu - fd) / dz
+            zd = 0.5 * (Z[F_L, i, k - 1] * wd + Z[F_L, i, k] * wc)  # lambda_z w at the centres
+            zu = 0.5 * (Z[F_L, i, k] * wc + Z[F_L, i, k + 1] * wu)
+            adv = (_blend(a, zu, wc, wu) - _blend(a, zd, wd, wc)) / dz
             wl = _w_at(Z, i - 1, k, nx, sl, sr)
             if ti.static(left == B_WAVE):
                 if i == 0:
@@ -161,8 +159,6 @@ def predictor(C: ND, X: ND, Z: ND, par: ND, bc: ND, dt: float, no_slip: ti.i32, 
             adv += (_blend(a, ur_, wc, wr) - _blend(a, ul_, wl, wc)) / dx
             if ti.static(advective & 2):
                 if C[C_F, i, k - 1] < 0.5 or C[C_F, i, k] < 0.5:
-                    zd = 0.5 * (Z[F_L, i, k - 1] * wd + Z[F_L, i, k] * wc)
-                    zu = 0.5 * (Z[F_L, i, k] * wc + Z[F_L, i, k + 1] * wu)
                     adv -= wc * ((zu - zd) / dz + (ur_ - ul_) / dx)
             nu = nu0
             if ti.static(smagorinsky):
