@@ -46,8 +46,9 @@ def test_partial_cells_take_area_and_length_fractions():
 
 
 def test_multigrid_preconditioner_beats_jacobi():
-    """The same dam-break step: the z-line multigrid V-cycle needs fewer than a fifth of the CG
-    iterations of Jacobi (measured 17 against 166, a factor 9.8)."""
+    """The same dam-break step: the z-line multigrid V-cycle needs fewer than a tenth of the CG
+    iterations of Jacobi (measured 5 against 144, a factor 29; pairwise aggregation, before the
+    Galerkin interpolation: 17 against 166)."""
     its = {}
     for pre in ("multigrid", "jacobi"):
         m = FlumeModel(parse(FlumeOptions, dict(x=[0.0, 0.4], z=[0.0, 0.15], dx=0.0025, dz=0.0025,
@@ -55,7 +56,7 @@ def test_multigrid_preconditioner_beats_jacobi():
                                                 solver={"preconditioner": pre, "max_iterations": 5000})))
         m.step()
         its[pre] = m.iterations
-    assert its["multigrid"] * 5 < its["jacobi"], f"iterations: {its}"
+    assert its["multigrid"] * 10 < its["jacobi"], f"iterations: {its}"
 
 
 SMALL = '''

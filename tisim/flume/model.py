@@ -295,7 +295,10 @@ class FlumeModel:
         pressure.assemble(self.C, self.X, self.Z, self.par, self.mg, self.lv, dt, L, R, T, s, self.dims)
         if not self.jacobi:
             if self.gpu:
-                pressure.build_levels_parallel(self.mg, self.levels, self.grid.nz, self.nlev)
+                for lev in range(self.nlev - 1):
+                    pressure.coarsen_gpu(self.mg, self.lv, lev, self.grid.nz, self.grid.nx)
+                for lev in range(self.nlev):
+                    pressure.factor_gpu(self.mg, self.lv, lev, self.grid.nz, self.grid.nx)
             else:
                 pressure.build_levels(self.mg, self.lv, self.grid.nz, self.nlev)
         self._solve(dt)

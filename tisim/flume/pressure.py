@@ -17,8 +17,17 @@ non-symmetric matrix that needs BiCGSTAB).
 Preconditioner: one V-cycle of a multigrid with x-semicoarsening (columns paired level by
 level, nz rows kept) and z-line Gauss-Seidel (zebra: even then odd columns, each column a
 tridiagonal solve).  Line smoothing handles the strong vertical coupling of flat cells
-(dx = 4 dz in the paper: c_z/c_x = 16); pairwise aggregation with Galerkin coarse
-operators (A_c = P^T A P for piecewise-constant P) keeps the cycle symmetric, as CG needs.
+(dx = 4 dz in the paper: c_z/c_x = 16).  Coarse column I sits on fine column 2I; an odd fine
+column takes the two neighbours' corrections with operator-dependent weights (Dendy's black-box
+multigrid, lumped over the three rows: w_L = c_L / (a_PP - c_down - c_up), c_L the couplings to
+the left column), and the coarse operator is Galerkin's A_c = P^T A P: nine points on every
+coarse level (the diagonal couplings of the odd columns' interpolation).  Two exact shortcuts
+of this P with zebra smoothing: after the pre-smoothing's odd sweep the odd columns carry no
+residual, so the restriction P^T r is the even columns' residual; the post-smoothing's odd
+sweep overwrites the odd columns, so the prolongation need only add to the even ones.  So the
+weights enter the coarse operators alone.  The cycle is symmetric, as CG needs.  Its
+iterations do not grow with the grid (docs/flume.md): pairwise aggregation, before
+2026-12-20, grew 1.38x per halving of the cells.
 """
 import taichi as ti
 
@@ -26,12 +35,13 @@ from .layout import (grid_dims, B_OPEN, C_DIAG, C_F, C_LIQ, C_P, C_Q, C_RHS, C_S
                      P_DX, P_DZ, P_G, P_RHO, P_THETA_MIN, P_Z0)
 
 ND = ti.types.ndarray()
-# The coarse-grid correction of pairwise (piecewise-constant) aggregation is too small by about
-# a factor of two; over-correcting by 1.5 cut CG iterations from 16 to 13 per step (dam break).
-OVERCORRECT = 1.5
-# columns of the level table lv[l, :]
-L_NX, L_D, L_CX, L_CZ, L_X, L_B, L_CP, L_DP, L_IM = range(9)
-NLV = 9
+# columns of the level table lv[l, :]: the level's column count, then offsets into mg of its
+# diagonal D, face couplings between columns i-1 and i (CX: row k to row k; WM: row k to k-1;
+# WP: row k to k+1; zero on level 0), couplings within a column CZ, solution X, right-hand side
+# B, line factors CP, DP, IM, and the interpolation weights PL, PR from this level's coarse
+# columns i // 2 and i // 2 + 1 (PL = 1 on an even active column)
+L_NX, L_D, L_CX, L_CZ, L_X, L_B, L_CP, L_DP, L_IM, L_WM, L_WP, L_PL, L_PR = range(13)
+NLV = 13
 
 
 class LevelTable(tuple):
@@ -52,7 +62,8 @@ def level_table(nx: int, nz: int, min_columns: int = 2):
     rows, off = [], 0
     n = nx
     while True:
-        sizes = [n * nz, (n + 1) * nz, n * (nz + 1), n * nz, n * nz, n * nz, n * nz, n * nz]
+        sizes = [n * nz, (n + 1) * nz, n * (nz + 1), n * nz, n * nz, n * nz, n * nz, n * nz, (n + 1) * nz,
+                 (n + 1) * nz, n * nz, n * nz]
         row = [n]
         for s in sizes:
             row.append(off)
@@ -156,7 +167,9 @@ def assemble(C: ND, X: ND, Z: ND, par: ND, mg: ND, lv: ND, dt: float, left: ti.t
             C[C_Q, i, k] = 0.0
             mg[oD + i * nz + k] = -1.0  # inactive
         mg[oB + i * nz + k] = 0.0
-    # couplings between liquid cells only (the rest is in the diagonal or absent)
+    # couplings between liquid cells only (the rest is in the diagonal or absent); level 0 is a
+    # five-point operator: no diagonal couplings
+    oWM, oWP = lv[0, L_WM], lv[0, L_WP]
     ti.loop_config(serialize=serial)
     for i, k in ti.ndrange(nx + 1, nz):
         c = 0.0
@@ -164,6 +177,8 @@ def assemble(C: ND, X: ND, Z: ND, par: ND, mg: ND, lv: ND, dt: float, left: ti.t
             if C[C_LIQ, i - 1, k] > 0.5 and C[C_LIQ, i, k] > 0.5:
                 c = X[F_COEF, i, k]
         mg[oCX + i * nz + k] = c
+        mg[oWM + i * nz + k] = 0.0
+        mg[oWP + i * nz + k] = 0.0
     ti.loop_config(serialize=serial)
     for i, k in ti.ndrange(nx, nz + 1):
         c = 0.0
@@ -174,37 +189,124 @@ def assemble(C: ND, X: ND, Z: ND, par: ND, mg: ND, lv: ND, dt: float, left: ti.t
 
 
 @ti.func
-def _coarsen(mg: ti.template(), lv: ti.template(), l: ti.template(), nz: ti.template()):
-    """Galerkin coarse operator of level l + 1 from level l (pairs of columns)."""
+def _left_coupling(mg: ti.template(), lv: ti.template(), l: ti.template(), i, k, nz: ti.template()):
+    """Sum of the couplings of cell (i, k) to column i - 1 (its three rows)."""
+    f = lv[l, L_CX] + i * nz + k
+    c = mg[f]
+    if k + 1 < nz:
+        c += mg[lv[l, L_WM] + i * nz + k + 1]
+    if k > 0:
+        c += mg[lv[l, L_WP] + i * nz + k - 1]
+    return c
+
+
+@ti.func
+def _right_coupling(mg: ti.template(), lv: ti.template(), l: ti.template(), i, k, nz: ti.template()):
+    """Sum of the couplings of cell (i, k) to column i + 1."""
+    f = (i + 1) * nz + k
+    c = mg[lv[l, L_CX] + f]
+    if k > 0:
+        c += mg[lv[l, L_WM] + f]
+    if k + 1 < nz:
+        c += mg[lv[l, L_WP] + f]
+    return c
+
+
+@ti.func
+def _weights_cell(mg: ti.template(), lv: ti.template(), l: ti.template(), i, k, nz: ti.template()):
+    """Interpolation weights of cell (i, k) of level l from level l + 1: PL (from coarse column
+    i // 2), PR (from i // 2 + 1).  Even active cells: PL = 1.  Odd active cells: the black-box
+    weights c_L / (a_PP - c_down - c_up), c_R / (...): the couplings to each neighbouring column
+    over the cell's diagonal less its couplings within the column (its Dirichlet terms stay in it).
+    A coarse nine-point operator has small positive off-diagonals, so a lumped coupling can come
+    out negative (-0.054 of the diagonal measured in the porous dam break): it is taken as 0."""
+    n = lv[l, L_NX]
+    oD, oCZ = lv[l, L_D], lv[l, L_CZ]
+    wl = 0.0
+    wr = 0.0
+    d = mg[oD + i * nz + k]
+    if d > 0.0:
+        if i % 2 == 0:
+            wl = 1.0
+        else:
+            den = d - mg[oCZ + i * (nz + 1) + k] - mg[oCZ + i * (nz + 1) + k + 1]
+            if den > 0.0:
+                wl = ti.max(_left_coupling(mg, lv, l, i, k, nz), 0.0) / den
+                if i + 1 < n:
+                    wr = ti.max(_right_coupling(mg, lv, l, i, k, nz), 0.0) / den
+    mg[lv[l, L_PL] + i * nz + k] = wl
+    mg[lv[l, L_PR] + i * nz + k] = wr
+
+
+@ti.func
+def _weight(mg: ti.template(), lv: ti.template(), l: ti.template(), i, k, J, nz: ti.template()):
+    """P entry of fine cell (i, k) of level l for coarse column J (row k)."""
+    w = 0.0
+    if J == i // 2:
+        w = mg[lv[l, L_PL] + i * nz + k]
+    elif J == i // 2 + 1:
+        w = mg[lv[l, L_PR] + i * nz + k]
+    return w
+
+
+@ti.func
+def _entry(mg: ti.template(), lv: ti.template(), l: ti.template(), i, k, di: ti.template(), dk: ti.template(), nz: ti.template()):
+    """Matrix entry A[(i, k), (i + di, k + dk)] of level l (the caller keeps both cells in range)."""
+    a = 0.0
+    if ti.static(di == 0 and dk == 0):
+        a = mg[lv[l, L_D] + i * nz + k]
+    elif ti.static(di == 0):
+        a = -mg[lv[l, L_CZ] + i * (nz + 1) + k + (1 if dk > 0 else 0)]
+    elif ti.static(di == 1):
+        a = -mg[lv[l, (L_WM, L_CX, L_WP)[dk + 1]] + (i + 1) * nz + k]
+    else:  # the left column: the face i coupling of (i - 1, k + dk) to (i, k), i.e. row offset -dk
+        a = -mg[lv[l, (L_WP, L_CX, L_WM)[dk + 1]] + i * nz + k + dk]
+    return a
+
+
+@ti.func
+def _coarsen_cell(mg: ti.template(), lv: ti.template(), l: ti.template(), I, k, nz: ti.template()):
+    """Galerkin coarse operator of level l + 1, A_c = P^T A P, at coarse cell (I, k) (a gather, no
+    atomics): its diagonal, its coupling up and its three couplings to the next coarse column
+    (the rest follow by symmetry)."""
     nf = lv[l, L_NX]
     nc = lv[l + 1, L_NX]
-    fD, fCX, fCZ = lv[l, L_D], lv[l, L_CX], lv[l, L_CZ]
-    cD, cCX, cCZ = lv[l + 1, L_D], lv[l + 1, L_CX], lv[l + 1, L_CZ]
-    for I, k in ti.ndrange(nc, nz):
-        c1 = 2 * I
-        c2 = 2 * I + 1
-        d = 0.0
-        active = 0
-        d1 = mg[fD + c1 * nz + k]
-        if d1 > 0.0:
-            d += d1
-            active = 1
-        if c2 < nf:
-            d2 = mg[fD + c2 * nz + k]
-            if d2 > 0.0:
-                d += d2
-                active = 1
-            d -= 2.0 * mg[fCX + c2 * nz + k]
-        mg[cD + I * nz + k] = d if active == 1 else -1.0
-        mg[cCX + I * nz + k] = mg[fCX + c1 * nz + k]
-    for I, k in ti.ndrange(nc, nz + 1):
-        c2 = 2 * I + 1
-        v = mg[fCZ + (2 * I) * (nz + 1) + k]
-        if c2 < nf:
-            v += mg[fCZ + c2 * (nz + 1) + k]
-        mg[cCZ + I * (nz + 1) + k] = v
-    for k in range(nz):
-        mg[cCX + nc * nz + k] = 0.0
+    oD, oCX, oCZ, oWM, oWP = lv[l + 1, L_D], lv[l + 1, L_CX], lv[l + 1, L_CZ], lv[l + 1, L_WM], lv[l + 1, L_WP]
+    # targets: (0, 0) diagonal, (0, +1) up, (+1, -1), (+1, 0), (+1, +1)
+    s = ti.Vector([0.0, 0.0, 0.0, 0.0, 0.0])
+    for si in range(3):  # the fine columns 2I - 1, 2I, 2I + 1 (a run-time loop: a third of the code)
+        i = 2 * I - 1 + si
+        if 0 <= i < nf:
+            p = _weight(mg, lv, l, i, k, I, nz)
+            if p != 0.0:
+                for di, dk in ti.static([(a, b) for a in (-1, 0, 1) for b in (-1, 0, 1)]):
+                    i2 = i + di
+                    k2 = k + dk
+                    if 0 <= i2 < nf and 0 <= k2 < nz:
+                        a = _entry(mg, lv, l, i, k, di, dk, nz)
+                        if a != 0.0:
+                            pa = p * a
+                            if ti.static(dk == 0):
+                                s[0] += pa * _weight(mg, lv, l, i2, k2, I, nz)
+                                s[3] += pa * _weight(mg, lv, l, i2, k2, I + 1, nz)
+                            elif ti.static(dk == 1):
+                                s[1] += pa * _weight(mg, lv, l, i2, k2, I, nz)
+                                s[4] += pa * _weight(mg, lv, l, i2, k2, I + 1, nz)
+                            else:
+                                s[2] += pa * _weight(mg, lv, l, i2, k2, I + 1, nz)
+    base = I * nz + k
+    mg[oD + base] = s[0] if s[0] > 0.0 else -1.0
+    mg[oCZ + I * (nz + 1) + k + 1] = -s[1] if k + 1 < nz else 0.0
+    last = I + 1 >= nc
+    mg[oCX + base + nz] = 0.0 if last else -s[3]
+    mg[oWM + base + nz] = 0.0 if (last or k == 0) else -s[2]
+    mg[oWP + base + nz] = 0.0 if (last or k + 1 >= nz) else -s[4]
+    if k == 0:
+        mg[oCZ + I * (nz + 1)] = 0.0
+    if I == 0:
+        mg[oCX + k] = 0.0
+        mg[oWM + k] = 0.0
+        mg[oWP + k] = 0.0
 
 
 @ti.kernel
@@ -214,55 +316,95 @@ def build_levels(mg: ND, lv: ND, nz: ti.i32, nlev: ti.i32):
     ti.loop_config(serialize=True)
     for _ in range(1):
         for l in range(nlev - 1):
-            _coarsen(mg, lv, l, nz)
+            nf = lv[l, L_NX]
+            for i, k in ti.ndrange(nf, nz):
+                _weights_cell(mg, lv, l, i, k, nz)
+            for I, k in ti.ndrange(lv[l + 1, L_NX], nz):
+                _coarsen_cell(mg, lv, l, I, k, nz)
         for l in range(nlev):
-            _factor_lines(mg, lv, l, nz)
+            for i in range(lv[l, L_NX]):
+                _factor_line(mg, lv, l, i, nz)
 
 
 @ti.kernel
-def build_levels_parallel(mg: ND, lv: ti.template(), nz: ti.template(), nlev: ti.template()):
-    """:func:`build_levels` for a GPU: the levels unrolled, every loop a parallel one (cells of a
-    coarse level, then columns of every level).  A one-thread loop over all cells is slow on a
-    GPU, and on Vulkan/llvmpipe it stops silently after 65535 iterations (benchmarks/vulkan_repro.py).
-    ``lv``: the :class:`LevelTable` (constant loop ranges)."""
-    for l in ti.static(range(nlev - 1)):
-        _coarsen(mg, lv, l, nz)
-    for l in ti.static(range(nlev)):
-        _factor_lines(mg, lv, l, nz)
+def coarsen_gpu(mg: ND, lv: ND, l: ti.i32, nz: ti.template(), span: ti.template()):
+    """:func:`build_levels`' coarse operator of level l + 1 for a GPU, one launch per level, every
+    loop a parallel one over ``span`` (the finest column count: a constant range launches just
+    its threads; Vulkan launches 65536 for a run-time range) with the level's own size a guard.
+    One kernel for every level keeps the SPIR-V small: the unrolled levels took llvmpipe 25 s
+    more to compile."""
+    for i, k in ti.ndrange(span, nz):
+        if i < lv[l, L_NX]:
+            _weights_cell(mg, lv, l, i, k, nz)
+    for I, k in ti.ndrange((span + 1) // 2, nz):
+        if I < lv[l + 1, L_NX]:
+            _coarsen_cell(mg, lv, l, I, k, nz)
+
+
+@ti.kernel
+def factor_gpu(mg: ND, lv: ND, l: ti.i32, nz: ti.template(), span: ti.template()):
+    """The line factorisations of level l for a GPU (see :func:`coarsen_gpu`)."""
+    for i in range(span):
+        if i < lv[l, L_NX]:
+            _factor_line(mg, lv, l, i, nz)
 
 
 @ti.func
-def _factor_lines(mg: ti.template(), lv: ti.template(), l: ti.template(), nz: ti.template()):
-    """LU of every column's tridiagonal matrix (it does not change during a solve):
+def _factor_line(mg: ti.template(), lv: ti.template(), l: ti.template(), i, nz: ti.template()):
+    """LU of column i's tridiagonal matrix on level l (it does not change during a solve):
     cp[k] = c_k / m_k and 1/m_k, m_k = b_k - a_k cp[k-1]."""
-    n = lv[l, L_NX]
     oD, oCZ, oCP, oIM = lv[l, L_D], lv[l, L_CZ], lv[l, L_CP], lv[l, L_IM]
-    for i in range(n):
-        prev_cp = 0.0
-        for k in range(nz):
-            d = mg[oD + i * nz + k]
-            a = 0.0
-            c = 0.0
-            b = 1.0
-            if d > 0.0:
-                b = d
-                a = -mg[oCZ + i * (nz + 1) + k]
-                c = -mg[oCZ + i * (nz + 1) + k + 1]
-            inv_m = 1.0 / (b - a * prev_cp)
-            prev_cp = c * inv_m
-            mg[oCP + i * nz + k] = prev_cp
-            mg[oIM + i * nz + k] = inv_m
+    prev_cp = 0.0
+    for k in range(nz):
+        d = mg[oD + i * nz + k]
+        a = 0.0
+        c = 0.0
+        b = 1.0
+        if d > 0.0:
+            b = d
+            a = -mg[oCZ + i * (nz + 1) + k]
+            c = -mg[oCZ + i * (nz + 1) + k + 1]
+        inv_m = 1.0 / (b - a * prev_cp)
+        prev_cp = c * inv_m
+        mg[oCP + i * nz + k] = prev_cp
+        mg[oIM + i * nz + k] = inv_m
+
+
+@ti.func
+def _off_column(mg: ti.template(), lv: ti.template(), l: ti.template(), i, k, n, nz: ti.template()):
+    """Sum over the neighbouring columns of coupling x neighbour's x for cell (i, k) of level l:
+    the five-point operator's two on level 0, the nine-point's six above."""
+    oX = lv[l, L_X]
+    base = i * nz + k
+    s = 0.0
+    if i > 0:
+        s += mg[lv[l, L_CX] + base] * mg[oX + base - nz]
+    if i + 1 < n:
+        s += mg[lv[l, L_CX] + base + nz] * mg[oX + base + nz]
+    if l > 0:
+        oWM, oWP = lv[l, L_WM], lv[l, L_WP]
+        if i > 0:
+            if k + 1 < nz:
+                s += mg[oWM + base + 1] * mg[oX + base - nz + 1]
+            if k > 0:
+                s += mg[oWP + base - 1] * mg[oX + base - nz - 1]
+        if i + 1 < n:
+            if k > 0:
+                s += mg[oWM + base + nz] * mg[oX + base + nz - 1]
+            if k + 1 < nz:
+                s += mg[oWP + base + nz] * mg[oX + base + nz + 1]
+    return s
 
 
 @ti.func
 def _line_sweep(mg: ti.template(), lv: ti.template(), l: ti.template(), nz: ti.template(), parity: ti.template(),
                 par: ti.template()):
     """z-line Gauss-Seidel on the columns of one parity: a tridiagonal solve per column with the
-    factors of :func:`_factor_lines`.  ``par``: a top-level parallel loop (l a compile-time
+    factors of :func:`_factor_line`.  ``par``: a top-level parallel loop (l a compile-time
     level); else a nested serial loop."""
     n = lv[l, L_NX]
-    oD, oCX, oCZ, oX, oB, oCP, oDP, oIM = (lv[l, L_D], lv[l, L_CX], lv[l, L_CZ], lv[l, L_X], lv[l, L_B],
-                                           lv[l, L_CP], lv[l, L_DP], lv[l, L_IM])
+    oD, oCZ, oX, oB, oCP, oDP, oIM = (lv[l, L_D], lv[l, L_CZ], lv[l, L_X], lv[l, L_B],
+                                      lv[l, L_CP], lv[l, L_DP], lv[l, L_IM])
     ncol = (n - parity + 1) // 2
     if ti.static(par):
         ti.loop_config(serialize=False)
@@ -274,11 +416,7 @@ def _line_sweep(mg: ti.template(), lv: ti.template(), l: ti.template(), nz: ti.t
             rhs = 0.0
             a = 0.0
             if mg[oD + base] > 0.0:
-                rhs = mg[oB + base]
-                if i > 0:
-                    rhs += mg[oCX + base] * mg[oX + base - nz]
-                if i + 1 < n:
-                    rhs += mg[oCX + base + nz] * mg[oX + base + nz]
+                rhs = mg[oB + base] + _off_column(mg, lv, l, i, k, n, nz)
                 a = -mg[oCZ + i * (nz + 1) + k]
             dp = (rhs - a * dp) * mg[oIM + base]
             mg[oDP + base] = dp
@@ -293,16 +431,12 @@ def _line_sweep(mg: ti.template(), lv: ti.template(), l: ti.template(), nz: ti.t
 @ti.func
 def _residual(mg: ti.template(), lv: ti.template(), l: ti.template(), i, k, nz: ti.template()):
     n = lv[l, L_NX]
-    oD, oCX, oCZ, oX, oB = lv[l, L_D], lv[l, L_CX], lv[l, L_CZ], lv[l, L_X], lv[l, L_B]
+    oD, oCZ, oX, oB = lv[l, L_D], lv[l, L_CZ], lv[l, L_X], lv[l, L_B]
     r = 0.0
     d = mg[oD + i * nz + k]
     if d > 0.0:
         x = mg[oX + i * nz + k]
-        r = mg[oB + i * nz + k] - d * x
-        if i > 0:
-            r += mg[oCX + i * nz + k] * mg[oX + (i - 1) * nz + k]
-        if i + 1 < n:
-            r += mg[oCX + (i + 1) * nz + k] * mg[oX + (i + 1) * nz + k]
+        r = mg[oB + i * nz + k] - d * x + _off_column(mg, lv, l, i, k, n, nz)
         if k > 0:
             r += mg[oCZ + i * (nz + 1) + k] * mg[oX + i * nz + k - 1]
         if k + 1 < nz:
@@ -312,29 +446,29 @@ def _residual(mg: ti.template(), lv: ti.template(), l: ti.template(), i, k, nz: 
 
 @ti.func
 def _restrict(mg: ti.template(), lv: ti.template(), l: ti.template(), nz: ti.template(), par: ti.template()):
-    """Coarse right-hand side = sum of the children's residuals; coarse solution = 0."""
-    nf = lv[l, L_NX]
+    """Coarse right-hand side P^T r = the residual of the even column 2I (the pre-smoothing ended
+    with the odd columns' line solves, which leave them no residual); coarse solution = 0."""
     nc = lv[l + 1, L_NX]
     cX, cB = lv[l + 1, L_X], lv[l + 1, L_B]
     if ti.static(par):
         ti.loop_config(serialize=False)
     for I, k in ti.ndrange(nc, nz):
-        r = _residual(mg, lv, l, 2 * I, k, nz)
-        if 2 * I + 1 < nf:
-            r += _residual(mg, lv, l, 2 * I + 1, k, nz)
-        mg[cB + I * nz + k] = r
+        mg[cB + I * nz + k] = _residual(mg, lv, l, 2 * I, k, nz)
         mg[cX + I * nz + k] = 0.0
 
 
 @ti.func
 def _prolong(mg: ti.template(), lv: ti.template(), l: ti.template(), nz: ti.template(), par: ti.template()):
-    nf = lv[l, L_NX]
+    """x += P e_c on the even columns only: the post-smoothing's first (odd) sweep overwrites the
+    odd ones."""
+    nc = lv[l + 1, L_NX]
     fD, fX, cX = lv[l, L_D], lv[l, L_X], lv[l + 1, L_X]
     if ti.static(par):
         ti.loop_config(serialize=False)
-    for i, k in ti.ndrange(nf, nz):
-        if mg[fD + i * nz + k] > 0.0:
-            mg[fX + i * nz + k] += OVERCORRECT * mg[cX + (i // 2) * nz + k]
+    for I, k in ti.ndrange(nc, nz):
+        f = 2 * I * nz + k
+        if mg[fD + f] > 0.0:
+            mg[fX + f] += mg[cX + I * nz + k]
 
 
 @ti.func
