@@ -239,28 +239,18 @@ def _weights_cell(mg: ti.template(), lv: ti.template(), l: ti.template(), i, k, 
 
 
 @ti.func
-def _weight(mg: ti.template(), lv: ti.template(), l: ti.template(), i, k, J, nz: ti.template()):
-    """P entry of fine cell (i, k) of level l for coarse column J (row k)."""
-    w = 0.0
-    if J == i // 2:
-        w = mg[lv[l, L_PL] + i * nz + k]
-    elif J == i // 2 + 1:
-        w = mg[lv[l, L_PR] + i * nz + k]
-    return w
-
-
-@ti.func
-def _entry(mg: ti.template(), lv: ti.template(), l: ti.template(), i, k, di: ti.template(), dk: ti.template(), nz: ti.template()):
-    """Matrix entry A[(i, k), (i + di, k + dk)] of level l (the caller keeps both cells in range)."""
+def _entry(mg: ti.template(), fo: ti.template(), i, k, di: ti.template(), dk: ti.template(), nz: ti.template()):
+    """Matrix entry A[(i, k), (i + di, k + dk)] of a level whose offsets fo = (D, CZ, WM, CX, WP)
+    the caller read (it keeps both cells in range)."""
     a = 0.0
     if ti.static(di == 0 and dk == 0):
-        a = mg[lv[l, L_D] + i * nz + k]
+        a = mg[fo[0] + i * nz + k]
     elif ti.static(di == 0):
-        a = -mg[lv[l, L_CZ] + i * (nz + 1) + k + (1 if dk > 0 else 0)]
+        a = -mg[fo[1] + i * (nz + 1) + k + (1 if dk > 0 else 0)]
     elif ti.static(di == 1):
-        a = -mg[lv[l, (L_WM, L_CX, L_WP)[dk + 1]] + (i + 1) * nz + k]
+        a = -mg[fo[2 + dk + 1] + (i + 1) * nz + k]          # WM, CX, WP for dk = -1, 0, 1
     else:  # the left column: the face i coupling of (i - 1, k + dk) to (i, k), i.e. row offset -dk
-        a = -mg[lv[l, (L_WP, L_CX, L_WM)[dk + 1]] + i * nz + k + dk]
+        a = -mg[fo[2 + 1 - dk] + i * nz + k + dk]           # WP, CX, WM for dk = -1, 0, 1
     return a
 
 
@@ -268,33 +258,48 @@ def _entry(mg: ti.template(), lv: ti.template(), l: ti.template(), i, k, di: ti.
 def _coarsen_cell(mg: ti.template(), lv: ti.template(), l: ti.template(), I, k, nz: ti.template()):
     """Galerkin coarse operator of level l + 1, A_c = P^T A P, at coarse cell (I, k) (a gather, no
     atomics): its diagonal, its coupling up and its three couplings to the next coarse column
-    (the rest follow by symmetry)."""
+    (the rest follow by symmetry).  Coarse column I interpolates to fine columns 2I - 1 (PR),
+    2I (PL) and 2I + 1 (PL); column I + 1 to 2I + 1 (PR), 2I + 2 (PL) and 2I + 3, which no fine
+    neighbour of coarse cell I reaches.  The weights of rows k - 1 ... k + 1 are loaded once."""
     nf = lv[l, L_NX]
     nc = lv[l + 1, L_NX]
-    oD, oCX, oCZ, oWM, oWP = lv[l + 1, L_D], lv[l + 1, L_CX], lv[l + 1, L_CZ], lv[l + 1, L_WM], lv[l + 1, L_WP]
+    oPL, oPR = lv[l, L_PL], lv[l, L_PR]
+    fo = ti.Vector([lv[l, L_D], lv[l, L_CZ], lv[l, L_WM], lv[l, L_CX], lv[l, L_WP]])
+    # wa[c, r]: weight of fine cell (2I - 1 + c, k - 1 + r) for coarse column I; wb[c, r]: of fine
+    # cell (2I + 1 + c, k - 1 + r) for coarse column I + 1 (c = 0, 1)
+    wa = ti.Matrix.zero(float, 3, 3)
+    wb = ti.Matrix.zero(float, 2, 3)
+    for c, r in ti.static(ti.ndrange(3, 3)):
+        i = 2 * I - 1 + c
+        kk = k - 1 + r
+        if 0 <= i < nf and 0 <= kk < nz:
+            wa[c, r] = mg[(oPR if c == 0 else oPL) + i * nz + kk]
+            if ti.static(c == 2):
+                wb[0, r] = mg[oPR + i * nz + kk]
+        if ti.static(c == 2):
+            if i + 1 < nf and 0 <= kk < nz:
+                wb[1, r] = mg[oPL + (i + 1) * nz + kk]
     # targets: (0, 0) diagonal, (0, +1) up, (+1, -1), (+1, 0), (+1, +1)
     s = ti.Vector([0.0, 0.0, 0.0, 0.0, 0.0])
-    for si in range(3):  # the fine columns 2I - 1, 2I, 2I + 1 (a run-time loop: a third of the code)
-        i = 2 * I - 1 + si
-        if 0 <= i < nf:
-            p = _weight(mg, lv, l, i, k, I, nz)
-            if p != 0.0:
-                for di, dk in ti.static([(a, b) for a in (-1, 0, 1) for b in (-1, 0, 1)]):
-                    i2 = i + di
-                    k2 = k + dk
-                    if 0 <= i2 < nf and 0 <= k2 < nz:
-                        a = _entry(mg, lv, l, i, k, di, dk, nz)
-                        if a != 0.0:
-                            pa = p * a
-                            if ti.static(dk == 0):
-                                s[0] += pa * _weight(mg, lv, l, i2, k2, I, nz)
-                                s[3] += pa * _weight(mg, lv, l, i2, k2, I + 1, nz)
-                            elif ti.static(dk == 1):
-                                s[1] += pa * _weight(mg, lv, l, i2, k2, I, nz)
-                                s[4] += pa * _weight(mg, lv, l, i2, k2, I + 1, nz)
-                            else:
-                                s[2] += pa * _weight(mg, lv, l, i2, k2, I + 1, nz)
+    for cs in ti.static(range(3)):  # the fine cells (2I - 1 + cs, k) that coarse cell (I, k) covers
+        i = 2 * I - 1 + cs
+        p = wa[cs, 1]
+        if p != 0.0:
+            for di, dk in ti.static([(x, z) for x in (-1, 0, 1) for z in (-1, 0, 1)]):
+                c2 = ti.static(cs + di)  # the neighbour's column, 2I - 1 + c2
+                r2 = ti.static(1 + dk)
+                # level 0 is five-point: its corner entries are zero
+                if 0 <= i + di < nf and 0 <= k + dk < nz and (ti.static(di == 0 or dk == 0) or l > 0):
+                    pa = p * _entry(mg, fo, i, k, di, dk, nz)
+                    if ti.static(0 <= c2 <= 2):
+                        if ti.static(dk == 0):
+                            s[0] += pa * wa[c2, r2]
+                        elif ti.static(dk == 1):
+                            s[1] += pa * wa[c2, r2]
+                    if ti.static(c2 >= 2):
+                        s[2 + r2] += pa * wb[c2 - 2, r2]
     base = I * nz + k
+    oD, oCX, oCZ, oWM, oWP = lv[l + 1, L_D], lv[l + 1, L_CX], lv[l + 1, L_CZ], lv[l + 1, L_WM], lv[l + 1, L_WP]
     mg[oD + base] = s[0] if s[0] > 0.0 else -1.0
     mg[oCZ + I * (nz + 1) + k + 1] = -s[1] if k + 1 < nz else 0.0
     last = I + 1 >= nc
