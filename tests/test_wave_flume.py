@@ -179,13 +179,12 @@ def test_calibration_flume_period_and_reflection(calibration, record_property):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="the mean level at 3L falls slowly through the run (period means -0.006 to "
-                                       "-0.036 m, water volume kept to 3e-8): 0.0302 m over periods 11-25 against "
-                                       "the 0.03 m target since the advective surface momentum (2026-12-20; 0.023 m "
-                                       "with the flux form, which ran away on steep crests; docs/waves.md)")
 def test_calibration_flume_mean_level_is_steady(calibration, record_property):
     """The mean level at 3L steady within 1 % of H over periods 11-25 (the period means once the
-    front has passed, at about 50 s)."""
+    front has passed, at about 50 s).  Measured 2026-12-20 with the Galerkin multigrid 0.027 m;
+    with the aggregation multigrid at the same tolerance 0.0302 m (an xfail until then), with the
+    flux-form surface momentum 0.023 m: the slow fall of the mean level depends on the pressure
+    solve's error within its tolerance, so this test sits near its threshold (docs/waves.md)."""
     _, ts, vals, _ = calibration
     means = [vals[(ts >= a) & (ts < a + 7), 2].mean() for a in np.arange(70.0, 168.0 + 1e-9, 7.0)]
     drift = max(means) - min(means)
