@@ -18,16 +18,16 @@ Preconditioner: one V-cycle of a multigrid with x-semicoarsening (columns paired
 level, nz rows kept) and z-line Gauss-Seidel (zebra: even then odd columns, each column a
 tridiagonal solve).  Line smoothing handles the strong vertical coupling of flat cells
 (dx = 4 dz in the paper: c_z/c_x = 16).  Coarse column I sits on fine column 2I; an odd fine
-column takes the two neighbours' corrections with operator-dependent weights (Dendy's black-box
-multigrid, lumped over the three rows: w_L = c_L / (a_PP - c_down - c_up), c_L the couplings to
+column takes the two neighbours' corrections with operator-dependent weights (Dendy 1982,
+"Black box multigrid", J. Comput. Phys. 48, 366-386; lumped over the three rows: w_L = c_L / (a_PP - c_down - c_up), c_L the couplings to
 the left column), and the coarse operator is Galerkin's A_c = P^T A P: nine points on every
 coarse level (the diagonal couplings of the odd columns' interpolation).  Two exact shortcuts
 of this P with zebra smoothing: after the pre-smoothing's odd sweep the odd columns carry no
 residual, so the restriction P^T r is the even columns' residual; the post-smoothing's odd
 sweep overwrites the odd columns, so the prolongation need only add to the even ones.  So the
 weights enter the coarse operators alone.  The cycle is symmetric, as CG needs.  Its
-iterations do not grow with the grid (docs/flume.md): pairwise aggregation, before
-2026-12-20, grew 1.38x per halving of the cells.
+iterations grow 1.10-1.15x per halving of the cells (docs/flume.md); pairwise aggregation,
+before 2026-12-20, grew 1.38x and needed 2-4 times as many.
 """
 import taichi as ti
 
