@@ -186,6 +186,7 @@ class FlumeModel:
         self.lv = nd("i", self.nlev, pressure.NLV)
         self.lv.from_numpy(np.asarray(rows, dtype=np.int32))
         self.mg = nd("f", size)
+        self.mg.fill(0.0)  # level 0's diagonal couplings (WM, WP) stay zero: assemble writes only CX, CZ
         self.cg = nd("f", 5, nx, nz)
         self.sc = nd("f", 8)
         self.stats = nd("f", 4)

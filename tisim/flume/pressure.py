@@ -19,8 +19,8 @@ level, nz rows kept) and z-line Gauss-Seidel (zebra: even then odd columns, each
 tridiagonal solve).  Line smoothing handles the strong vertical coupling of flat cells
 (dx = 4 dz in the paper: c_z/c_x = 16).  Coarse column I sits on fine column 2I; an odd fine
 column takes the two neighbours' corrections with operator-dependent weights (Dendy 1982,
-"Black box multigrid", J. Comput. Phys. 48, 366-386; lumped over the three rows: w_L = c_L / (a_PP - c_down - c_up), c_L the couplings to
-the left column), and the coarse operator is Galerkin's A_c = P^T A P: nine points on every
+"Black box multigrid", J. Comput. Phys. 48, 366-386; lumped over the three rows:
+w_L = c_L / (a_PP - c_down - c_up), c_L the couplings to the left column), and the coarse operator is Galerkin's A_c = P^T A P: nine points on every
 coarse level (the diagonal couplings of the odd columns' interpolation).  Two exact shortcuts
 of this P with zebra smoothing: after the pre-smoothing's odd sweep the odd columns carry no
 residual, so the restriction P^T r is the even columns' residual; the post-smoothing's odd
@@ -168,8 +168,7 @@ def assemble(C: ND, X: ND, Z: ND, par: ND, mg: ND, lv: ND, dt: float, left: ti.t
             mg[oD + i * nz + k] = -1.0  # inactive
         mg[oB + i * nz + k] = 0.0
     # couplings between liquid cells only (the rest is in the diagonal or absent); level 0 is a
-    # five-point operator: no diagonal couplings
-    oWM, oWP = lv[0, L_WM], lv[0, L_WP]
+    # five-point operator: its diagonal couplings WM, WP stay the zeros the model set once
     ti.loop_config(serialize=serial)
     for i, k in ti.ndrange(nx + 1, nz):
         c = 0.0
@@ -177,8 +176,6 @@ def assemble(C: ND, X: ND, Z: ND, par: ND, mg: ND, lv: ND, dt: float, left: ti.t
             if C[C_LIQ, i - 1, k] > 0.5 and C[C_LIQ, i, k] > 0.5:
                 c = X[F_COEF, i, k]
         mg[oCX + i * nz + k] = c
-        mg[oWM + i * nz + k] = 0.0
-        mg[oWP + i * nz + k] = 0.0
     ti.loop_config(serialize=serial)
     for i, k in ti.ndrange(nx, nz + 1):
         c = 0.0
