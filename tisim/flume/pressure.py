@@ -333,8 +333,8 @@ def coarsen_gpu(mg: ND, lv: ND, l: ti.i32, nz: ti.template(), span: ti.template(
     """:func:`build_levels`' coarse operator of level l + 1 for a GPU, one launch per level, every
     loop a parallel one over ``span`` (the finest column count: a constant range launches just
     its threads; Vulkan launches 65536 for a run-time range) with the level's own size a guard.
-    One kernel for every level keeps the SPIR-V small: the unrolled levels took llvmpipe 25 s
-    more to compile."""
+    One kernel for every level keeps the SPIR-V small: with the levels unrolled, the still tank's
+    quick run on llvmpipe took 38 s against 22 s (no offline cache; 10 s with aggregation)."""
     for i, k in ti.ndrange(span, nz):
         if i < lv[l, L_NX]:
             _weights_cell(mg, lv, l, i, k, nz)
