@@ -116,3 +116,18 @@ def test_pressure_iterations_do_not_grow_with_the_grid():
         its.append(n / 3)
     assert its[3] <= 1.3 * its[1] and its[3] <= 1.6 * its[0], \
         f"iterations per step on 50x19, 100x38, 200x76, 400x152 cells: {its}: they grow with the grid"
+
+
+def test_parallel_build_gives_the_serial_levels_bit_for_bit():
+    """The CPU's parallel build of the coarse levels (large grids) computes every cell as the
+    one-thread build does: the whole multigrid array is the same to the last bit."""
+    m = model(400, 152)
+    assert m.npar > 0, "the 60,800-cell grid should take the parallel build"
+    for _ in range(3):
+        m.step(1e-4)
+    pressure.build_levels_parallel(m.mg, m.lv, m.grid.nz, m.nlev, m.npar)
+    par = m.mg.to_numpy()
+    pressure.build_levels(m.mg, m.lv, m.grid.nz, m.nlev)
+    ser = m.mg.to_numpy()
+    diff = np.flatnonzero(par != ser)
+    assert diff.size == 0, f"{diff.size} multigrid entries differ between the parallel and the serial build"

@@ -300,6 +300,8 @@ class FlumeModel:
                     pressure.coarsen_gpu(self.mg, self.lv, lev, self.grid.nz, self.grid.nx)
                 for lev in range(self.nlev):
                     pressure.factor_gpu(self.mg, self.lv, lev, self.grid.nz, self.grid.nx)
+            elif self.npar > 0:
+                pressure.build_levels_parallel(self.mg, self.lv, self.grid.nz, self.nlev, self.npar)
             else:
                 pressure.build_levels(self.mg, self.lv, self.grid.nz, self.nlev)
         self._solve(dt)

@@ -329,6 +329,33 @@ def build_levels(mg: ND, lv: ND, nz: ti.i32, nlev: ti.i32):
 
 
 @ti.kernel
+def build_levels_parallel(mg: ND, lv: ND, nz: ti.i32, nlev: ti.template(), npar: ti.template()):
+    """:func:`build_levels` with the levels unrolled: the weights, coarse operators and line
+    factorisations of the first ``npar`` (large) levels as parallel loops, the rest in one
+    thread (CPU; the V-cycle's split, :func:`vcycle_parallel`).  Every cell is computed as in
+    :func:`build_levels`, so the levels are the same bit for bit."""
+    for l in ti.static(range(nlev)):
+        if ti.static(l < npar):
+            if ti.static(l < nlev - 1):
+                for i, k in ti.ndrange(lv[l, L_NX], nz):
+                    _weights_cell(mg, lv, l, i, k, nz)
+                for I, k in ti.ndrange(lv[l + 1, L_NX], nz):
+                    _coarsen_cell(mg, lv, l, I, k, nz)
+            for i in range(lv[l, L_NX]):
+                _factor_line(mg, lv, l, i, nz)
+        else:
+            ti.loop_config(serialize=True)
+            for _ in range(1):
+                if ti.static(l < nlev - 1):
+                    for i, k in ti.ndrange(lv[l, L_NX], nz):
+                        _weights_cell(mg, lv, l, i, k, nz)
+                    for I, k in ti.ndrange(lv[l + 1, L_NX], nz):
+                        _coarsen_cell(mg, lv, l, I, k, nz)
+                for i in range(lv[l, L_NX]):
+                    _factor_line(mg, lv, l, i, nz)
+
+
+@ti.kernel
 def coarsen_gpu(mg: ND, lv: ND, l: ti.i32, nz: ti.template(), span: ti.template()):
     """:func:`build_levels`' coarse operator of level l + 1 for a GPU, one launch per level, every
     loop a parallel one over ``span`` (the finest column count: a constant range launches just
