@@ -1,0 +1,304 @@
+"""The stones' own solid fractions on the flume grid (issue 14, part 1): the area of the discs in
+every cell and the length of every face that the discs cover, exact for discs, and optionally
+smoothed over a length (a stone diameter) so that a field sampled by the flume does not change
+by a cell's worth when a stone crosses a face.
+
+Exact areas.  For a disc of radius r centred at the origin, the area of its part with
+u <= X and v <= Z is
+
+    W(X, Z) = S(X') + pi r^2 / 4
+              + sgn(Z) [S(min(X', -a)) + pi r^2 / 4 + S(max(X', a)) - S(a)]
+              + Z (clamp(X', -a, a) + a),
+
+with X' = clamp(X, -r, r), a = sqrt(max(r^2 - Z^2, 0)) and S(u) = (u sqrt(r^2 - u^2)
++ r^2 asin(u / r)) / 2 the integral of the half chord sqrt(r^2 - t^2) from 0 to u.  (The
+chord's length below Z at abscissa u is clamp(Z, -s, s) + s, s = sqrt(r^2 - u^2); it is
+Z + s for |u| <= a and 2s or 0 outside, as Z > 0 or Z < 0.)  A cell [x0, x1] x [z0, z1] holds
+W(x1, z1) - W(x0, z1) - W(x1, z0) + W(x0, z0) of it.  A face at x = X covers the chord
+[z_c - s, z_c + s] intersected with the face; a face at z = Z the same with x and z swapped.
+
+Sums.  The stones are binned by counting sort (the stone model's :mod:`spatial_hash`, bins of a
+stone diameter) and every cell and face gathers the discs of the bins it overlaps, in bin and
+stone order: no atomics, the same sums on every backend and every run.  Overlapping discs are
+counted twice (the stone model's overlaps are ~1e-3 of a diameter).
+
+Smoothing.  Explicit conservative diffusion of each field (cells, x-faces, z-faces on their
+own lattices, no flux through the array's ends) for a time tau = sigma^2 / 2, which spreads a
+point into a Gaussian of standard deviation sigma per direction; the sum over the array is kept
+to round-off.
+"""
+
+import math
+
+import numpy as np
+import taichi as ti
+
+from .. import runtime
+from ..dem import spatial_hash as sh
+from ..grid import Grid
+
+ND = ti.types.ndarray()
+P_X0, P_Z0, P_DX, P_DZ, P_RMAX = 0, 1, 2, 3, 4
+NPAR = 28  # the hash grid's slots are spatial_hash.H_* (23-27)
+
+
+@ti.func
+def _half_chord_integral(u, r):
+    """S(u) = integral of sqrt(r^2 - t^2) from 0 to u, for |u| <= r."""
+    return 0.5 * (u * ti.sqrt(ti.max(r * r - u * u, 0.0)) + r * r * ti.asin(ti.math.clamp(u / r, -1.0, 1.0)))
+
+
+@ti.func
+def _corner_area(X, Z, r):
+    """W(X, Z): area of the disc of radius r at the origin with u <= X and v <= Z."""
+    xp = ti.math.clamp(X, -r, r)
+    a = ti.sqrt(ti.max(r * r - Z * Z, 0.0))
+    quarter = 0.25 * math.pi * r * r
+    sgn = 1.0 if Z > 0.0 else (-1.0 if Z < 0.0 else 0.0)
+    side = (_half_chord_integral(ti.min(xp, -a), r) + quarter + _half_chord_integral(ti.max(xp, a), r)
+            - _half_chord_integral(a, r))
+    return _half_chord_integral(xp, r) + quarter + sgn * side + Z * (ti.math.clamp(xp, -a, a) + a)
+
+
+@ti.func
+def disc_rectangle_area(cx, cz, r, x0, x1, z0, z1):
+    """Area of the disc (cx, cz, r) inside the rectangle [x0, x1] x [z0, z1] [m^2]."""
+    area = 0.0
+    if x0 < cx + r and x1 > cx - r and z0 < cz + r and z1 > cz - r:
+        ax0, ax1, az0, az1 = x0 - cx, x1 - cx, z0 - cz, z1 - cz
+        area = (_corner_area(ax1, az1, r) - _corner_area(ax0, az1, r) - _corner_area(ax1, az0, r)
+                + _corner_area(ax0, az0, r))
+    return ti.max(area, 0.0)
+
+
+@ti.func
+def disc_segment_cover(c_along, c_across, r, line, lo, hi):
+    """Length of the segment [lo, hi] of the line {across = line} inside the disc whose centre is
+    at (c_along, c_across) [m]."""
+    d = line - c_across
+    s2 = r * r - d * d
+    out = 0.0
+    if s2 > 0.0:
+        s = ti.sqrt(s2)
+        out = ti.max(ti.min(hi, c_along + s) - ti.max(lo, c_along - s), 0.0)
+    return out
+
+
+@ti.func
+def _bins(par: ti.template(), x0, x1, z0, z1):
+    """The hash bins a box [x0, x1] x [z0, z1] widened by the largest radius overlaps."""
+    r = par[P_RMAX]
+    ncx = ti.cast(par[sh.H_NCX], ti.i32)
+    ncz = ti.cast(par[sh.H_NCZ], ti.i32)
+    h = par[sh.H_CELL]
+    ia = ti.math.clamp(ti.cast(ti.floor((x0 - r - par[sh.H_X0]) / h), ti.i32), 0, ncx - 1)
+    ib = ti.math.clamp(ti.cast(ti.floor((x1 + r - par[sh.H_X0]) / h), ti.i32), 0, ncx - 1)
+    ka = ti.math.clamp(ti.cast(ti.floor((z0 - r - par[sh.H_Z0]) / h), ti.i32), 0, ncz - 1)
+    kb = ti.math.clamp(ti.cast(ti.floor((z1 + r - par[sh.H_Z0]) / h), ti.i32), 0, ncz - 1)
+    return ia, ib, ka, kb, ncx
+
+
+@ti.kernel
+def solid_sums(st: ND, rad: ND, par: ND, cells: ND, items: ND, A: ND, LX: ND, LZ: ND,
+               i0: ti.i32, i1: ti.i32, k0: ti.i32, k1: ti.i32, parallel: ti.template()):
+    """Bin the stones, then gather: A[i, k] = disc area in cell (i, k) [m^2]; LX[i, k] = covered
+    length of x-face (i, k), LZ[i, k] of z-face (i, k) [m] (grid.py's index convention), for the
+    cells i0 <= i < i1, k0 <= k < k1 that the discs can reach (the caller zeroed the rest)."""
+    sh.hash_build(st, par, cells, items, parallel)
+    x0, z0, dx, dz = par[P_X0], par[P_Z0], par[P_DX], par[P_DZ]
+    for i, k in ti.ndrange((i0, i1), (k0, k1)):
+        xa, xb, za, zb = x0 + i * dx, x0 + (i + 1) * dx, z0 + k * dz, z0 + (k + 1) * dz
+        ia, ib, ka, kb, ncx = _bins(par, xa, xb, za, zb)
+        s = 0.0
+        for bz in range(ka, kb + 1):
+            for bx in range(ia, ib + 1):
+                c = bx + bz * ncx
+                for q in range(cells[1, c], cells[1, c + 1]):
+                    j = items[0, q]
+                    s += disc_rectangle_area(st[j][0], st[j][1], rad[j], xa, xb, za, zb)
+        A[i, k] = s
+    for i, k in ti.ndrange((i0, i1 + 1), (k0, k1)):
+        x = x0 + i * dx
+        za, zb = z0 + k * dz, z0 + (k + 1) * dz
+        ia, ib, ka, kb, ncx = _bins(par, x, x, za, zb)
+        s = 0.0
+        for bz in range(ka, kb + 1):
+            for bx in range(ia, ib + 1):
+                c = bx + bz * ncx
+                for q in range(cells[1, c], cells[1, c + 1]):
+                    j = items[0, q]
+                    s += disc_segment_cover(st[j][1], st[j][0], rad[j], x, za, zb)
+        LX[i, k] = s
+    for i, k in ti.ndrange((i0, i1), (k0, k1 + 1)):
+        z = z0 + k * dz
+        xa, xb = x0 + i * dx, x0 + (i + 1) * dx
+        ia, ib, ka, kb, ncx = _bins(par, xa, xb, z, z)
+        s = 0.0
+        for bz in range(ka, kb + 1):
+            for bx in range(ia, ib + 1):
+                c = bx + bz * ncx
+                for q in range(cells[1, c], cells[1, c + 1]):
+                    j = items[0, q]
+                    s += disc_segment_cover(st[j][0], st[j][1], rad[j], z, xa, xb)
+        LZ[i, k] = s
+
+
+@ti.kernel
+def diffuse(a: ND, tmp: ND, cx: float, cz: float, i0: ti.i32, i1: ti.i32, k0: ti.i32, k1: ti.i32):
+    """One explicit conservative diffusion step of a[i, k] (cx = dtau / dx^2, cz = dtau / dz^2 on
+    the array's own lattice), no flux through its ends; tmp is scratch of the same shape.  Only
+    the box i0 <= i < i1, k0 <= k < k1 is updated: the caller keeps the field zero outside it."""
+    n, m = a.shape[0], a.shape[1]
+    for i, k in ti.ndrange((i0, i1), (k0, k1)):
+        v = a[i, k]
+        f = 0.0
+        if i > 0:
+            f += cx * (a[i - 1, k] - v)
+        if i + 1 < n:
+            f += cx * (a[i + 1, k] - v)
+        if k > 0:
+            f += cz * (a[i, k - 1] - v)
+        if k + 1 < m:
+            f += cz * (a[i, k + 1] - v)
+        tmp[i, k] = v + f
+    for i, k in ti.ndrange((i0, i1), (k0, k1)):
+        a[i, k] = tmp[i, k]
+
+
+@ti.kernel
+def zero_box(a: ND, i0: ti.i32, i1: ti.i32, k0: ti.i32, k1: ti.i32):
+    for i, k in ti.ndrange((i0, i1), (k0, k1)):
+        a[i, k] = 0.0
+
+
+def diffusion_steps(sigma: float, dx: float, dz: float) -> tuple[int, float, float]:
+    """(steps, dtau/dx^2, dtau/dz^2) of explicit diffusion spreading a point into a Gaussian of
+    standard deviation ``sigma`` [m] (tau = sigma^2 / 2), each step at most 0.9 of the stability
+    limit dtau <= 1 / (2 (1/dx^2 + 1/dz^2))."""
+    if sigma <= 0.0:
+        return 0, 0.0, 0.0
+    tau = 0.5 * sigma * sigma
+    limit = 0.9 / (2.0 * (1.0 / dx ** 2 + 1.0 / dz ** 2))
+    steps = max(1, int(math.ceil(tau / limit)))
+    dtau = tau / steps
+    return steps, dtau / dx ** 2, dtau / dz ** 2
+
+
+class StonePorosity:
+    """Solid fractions of a set of discs on a flume grid (see the module's docstring).
+
+    grid: the flume's :class:`~tisim.grid.Grid`; capacity: the most stones [count];
+    max_radius: the largest disc radius [m]; smoothing: sigma of the Gaussian the fields are
+    smoothed with [m] (default 0: exact, unsmoothed).  :meth:`update` takes positions [n, 2] and
+    radii [n] (numpy, m); the fractions are then in :attr:`cell_fraction` [nx, nz] (disc area /
+    cell area), :attr:`x_face_fraction` [nx + 1, nz] (covered length / dz) and
+    :attr:`z_face_fraction` [nx, nz + 1] (covered length / dx).
+    """
+
+    def __init__(self, grid: Grid, capacity: int, max_radius: float, smoothing: float = 0.0):
+        if capacity < 1:
+            raise ValueError(f"StonePorosity: capacity = {capacity!r}; allowed: at least 1 stone")
+        if not max_radius > 0.0:
+            raise ValueError(f"StonePorosity: max_radius = {max_radius!r} m; allowed: > 0")
+        if not smoothing >= 0.0:
+            raise ValueError(f"StonePorosity: smoothing = {smoothing!r} m; allowed: >= 0")
+        runtime.ensure_init()
+        self.grid, self.capacity, self.max_radius, self.smoothing = grid, int(capacity), float(max_radius), float(smoothing)
+        g = grid
+        h = 2.0 * self.max_radius
+        hx0, hz0, h, ncx, ncz = sh.grid_geometry((g.x0, g.x1), (g.z0, g.z1), h)
+        nd = lambda dtype, *shape: runtime.ndarray("stone_porosity", dtype, shape)  # noqa: E731
+        self.par = nd("f", NPAR)
+        p = np.zeros(NPAR)
+        p[[P_X0, P_Z0, P_DX, P_DZ, P_RMAX]] = g.x0, g.z0, g.dx, g.dz, self.max_radius
+        p[[sh.H_X0, sh.H_Z0, sh.H_CELL, sh.H_NCX, sh.H_NCZ]] = hx0, hz0, h, ncx, ncz
+        self.par.from_numpy(p.astype(runtime.np_real()))
+        self._n = 0
+        self.cells = self.items = self.st = self.rad = None
+        self._ncell = ncx * ncz
+        self.A = nd("f", g.nx, g.nz)
+        self.LX = nd("f", g.nx + 1, g.nz)
+        self.LZ = nd("f", g.nx, g.nz + 1)
+        self._tmp = [nd("f", g.nx, g.nz), nd("f", g.nx + 1, g.nz), nd("f", g.nx, g.nz + 1)]
+        self._steps = diffusion_steps(self.smoothing, g.dx, g.dz)
+        self.parallel = runtime.parallel_algorithms()
+        self._box = None  # (i0, i1, k0, k1): the cells the last update may have written
+
+    def _arrays(self, n):
+        if n != self._n:  # sized to the stones given (hash_build bins every entry of st)
+            nd = lambda dtype, *shape: runtime.ndarray("stone_porosity", dtype, shape)  # noqa: E731
+            self.st = nd(ti.types.vector(2, runtime.real()), n)
+            self.rad = nd("f", n)
+            self.cells = nd("i", 3, self._ncell + 1)
+            self.items = nd("i", 2, n)
+            self._n = n
+
+    def update(self, positions, radii) -> None:
+        """Recompute the fractions for discs at ``positions`` [n, 2] (x, z) with ``radii`` [n] [m]."""
+        pos = np.asarray(positions, float).reshape(-1, 2)
+        rad = np.broadcast_to(np.asarray(radii, float), (pos.shape[0],))
+        n = pos.shape[0]
+        if n > self.capacity:
+            raise ValueError(f"StonePorosity.update: {n} stones; allowed: at most capacity = {self.capacity}")
+        if n and rad.max() > self.max_radius * (1 + 1e-12):
+            raise ValueError(f"StonePorosity.update: a radius of {rad.max()!r} m; allowed: at most max_radius = {self.max_radius!r} m")
+        if n == 0:
+            self._zero()
+            self._box = (0, 0, 0, 0)
+            return
+        self._arrays(n)
+        f = runtime.np_real()
+        self.st.from_numpy(pos.astype(f))
+        self.rad.from_numpy(np.ascontiguousarray(rad, dtype=f))
+        cap = (sh.launch_cap(n), sh.launch_cap(self._ncell + 1)) if self.parallel else 0
+        # the cells the discs reach (a section covers a few % of a flume): the gather runs there
+        # only, and the smoothing on that box widened by a cell per diffusion step (the field
+        # spreads one cell per step, so it stays zero outside: the same sums as on the whole grid)
+        g = self.grid
+        steps, cx, cz = self._steps
+        lo = pos.min(axis=0) - self.max_radius
+        hi = pos.max(axis=0) + self.max_radius
+        i0 = int(np.clip(np.floor((lo[0] - g.x0) / g.dx), 0, g.nx))
+        i1 = int(np.clip(np.floor((hi[0] - g.x0) / g.dx) + 1, i0, g.nx))
+        k0 = int(np.clip(np.floor((lo[1] - g.z0) / g.dz), 0, g.nz))
+        k1 = int(np.clip(np.floor((hi[1] - g.z0) / g.dz) + 1, k0, g.nz))
+        box = (max(i0 - steps, 0), min(i1 + steps, g.nx), max(k0 - steps, 0), min(k1 + steps, g.nz))
+        self._zero()
+        solid_sums(self.st, self.rad, self.par, self.cells, self.items, self.A, self.LX, self.LZ,
+                   i0, i1, k0, k1, cap)
+        for a, tmp, (di, dk) in zip((self.A, self.LX, self.LZ), self._tmp, ((0, 0), (1, 0), (0, 1))):
+            b = (box[0], min(box[1] + di, g.nx + di), box[2], min(box[3] + dk, g.nz + dk))
+            for _ in range(steps):
+                diffuse(a, tmp, cx, cz, *b)
+        self._box = box
+
+    def _zero(self):
+        """Zero the box the last update wrote (all of it before the first)."""
+        g = self.grid
+        b = self._box
+        if b is None:
+            for a in (self.A, self.LX, self.LZ):
+                a.fill(0.0)
+        else:
+            for a, (di, dk) in zip((self.A, self.LX, self.LZ), ((0, 0), (1, 0), (0, 1))):
+                zero_box(a, b[0], min(b[1] + di, g.nx + di), b[2], min(b[3] + dk, g.nz + dk))
+
+    @property
+    def cell_area(self) -> np.ndarray:
+        """Disc area in each cell [m^2], [nx, nz]."""
+        return self.A.to_numpy().astype(float)
+
+    @property
+    def cell_fraction(self) -> np.ndarray:
+        """Disc area / cell area, [nx, nz]."""
+        return self.cell_area / (self.grid.dx * self.grid.dz)
+
+    @property
+    def x_face_fraction(self) -> np.ndarray:
+        """Covered length / dz of each x-face, [nx + 1, nz]."""
+        return self.LX.to_numpy().astype(float) / self.grid.dz
+
+    @property
+    def z_face_fraction(self) -> np.ndarray:
+        """Covered length / dx of each z-face, [nx, nz + 1]."""
+        return self.LZ.to_numpy().astype(float) / self.grid.dx
