@@ -98,6 +98,27 @@ def _bins(par: ti.template(), x0, x1, z0, z1):
     return ia, ib, ka, kb, ncx
 
 
+@ti.func
+def _gather(st: ti.template(), rad: ti.template(), par: ti.template(), cells: ti.template(),
+            items: ti.template(), xa, xb, za, zb, kind: ti.template()):
+    """Sum over the discs of the bins near [xa, xb] x [za, zb] of (kind 0) their area inside it,
+    (1) their cover of the x-face segment x = xa, za <= z <= zb, (2) of the z-face segment z = za."""
+    ia, ib, ka, kb, ncx = _bins(par, xa, xb, za, zb)
+    s = 0.0
+    for bz in range(ka, kb + 1):
+        for bx in range(ia, ib + 1):
+            c = bx + bz * ncx
+            for q in range(cells[1, c], cells[1, c + 1]):
+                j = items[0, q]
+                if ti.static(kind == 0):
+                    s += disc_rectangle_area(st[j][0], st[j][1], rad[j], xa, xb, za, zb)
+                elif ti.static(kind == 1):
+                    s += disc_segment_cover(st[j][1], st[j][0], rad[j], xa, za, zb)
+                else:
+                    s += disc_segment_cover(st[j][0], st[j][1], rad[j], za, xa, xb)
+    return s
+
+
 @ti.kernel
 def solid_sums(st: ND, rad: ND, par: ND, cells: ND, items: ND, A: ND, LX: ND, LZ: ND,
                i0: ti.i32, i1: ti.i32, k0: ti.i32, k1: ti.i32, parallel: ti.template()):
@@ -107,40 +128,14 @@ def solid_sums(st: ND, rad: ND, par: ND, cells: ND, items: ND, A: ND, LX: ND, LZ
     sh.hash_build(st, par, cells, items, parallel)
     x0, z0, dx, dz = par[P_X0], par[P_Z0], par[P_DX], par[P_DZ]
     for i, k in ti.ndrange((i0, i1), (k0, k1)):
-        xa, xb, za, zb = x0 + i * dx, x0 + (i + 1) * dx, z0 + k * dz, z0 + (k + 1) * dz
-        ia, ib, ka, kb, ncx = _bins(par, xa, xb, za, zb)
-        s = 0.0
-        for bz in range(ka, kb + 1):
-            for bx in range(ia, ib + 1):
-                c = bx + bz * ncx
-                for q in range(cells[1, c], cells[1, c + 1]):
-                    j = items[0, q]
-                    s += disc_rectangle_area(st[j][0], st[j][1], rad[j], xa, xb, za, zb)
-        A[i, k] = s
+        A[i, k] = _gather(st, rad, par, cells, items, x0 + i * dx, x0 + (i + 1) * dx, z0 + k * dz,
+                          z0 + (k + 1) * dz, 0)
     for i, k in ti.ndrange((i0, i1 + 1), (k0, k1)):
         x = x0 + i * dx
-        za, zb = z0 + k * dz, z0 + (k + 1) * dz
-        ia, ib, ka, kb, ncx = _bins(par, x, x, za, zb)
-        s = 0.0
-        for bz in range(ka, kb + 1):
-            for bx in range(ia, ib + 1):
-                c = bx + bz * ncx
-                for q in range(cells[1, c], cells[1, c + 1]):
-                    j = items[0, q]
-                    s += disc_segment_cover(st[j][1], st[j][0], rad[j], x, za, zb)
-        LX[i, k] = s
+        LX[i, k] = _gather(st, rad, par, cells, items, x, x, z0 + k * dz, z0 + (k + 1) * dz, 1)
     for i, k in ti.ndrange((i0, i1), (k0, k1 + 1)):
         z = z0 + k * dz
-        xa, xb = x0 + i * dx, x0 + (i + 1) * dx
-        ia, ib, ka, kb, ncx = _bins(par, xa, xb, z, z)
-        s = 0.0
-        for bz in range(ka, kb + 1):
-            for bx in range(ia, ib + 1):
-                c = bx + bz * ncx
-                for q in range(cells[1, c], cells[1, c + 1]):
-                    j = items[0, q]
-                    s += disc_segment_cover(st[j][0], st[j][1], rad[j], z, xa, xb)
-        LZ[i, k] = s
+        LZ[i, k] = _gather(st, rad, par, cells, items, x0 + i * dx, x0 + (i + 1) * dx, z, z, 2)
 
 
 @ti.kernel

@@ -328,31 +328,32 @@ def build_levels(mg: ND, lv: ND, nz: ti.i32, nlev: ti.i32):
                 _factor_line(mg, lv, l, i, nz)
 
 
+@ti.func
+def _build_level(mg: ti.template(), lv: ti.template(), l: ti.template(), nz, nlev: ti.template()):
+    """Level l's interpolation weights and level l + 1's coarse operator (l < nlev - 1), then
+    level l's line factorisations: parallel loops where called at a kernel's top level, serial
+    inside a serialised loop."""
+    if ti.static(l < nlev - 1):
+        for i, k in ti.ndrange(lv[l, L_NX], nz):
+            _weights_cell(mg, lv, l, i, k, nz)
+        for I, k in ti.ndrange(lv[l + 1, L_NX], nz):
+            _coarsen_cell(mg, lv, l, I, k, nz)
+    for i in range(lv[l, L_NX]):
+        _factor_line(mg, lv, l, i, nz)
+
+
 @ti.kernel
 def build_levels_parallel(mg: ND, lv: ND, nz: ti.i32, nlev: ti.template(), npar: ti.template()):
-    """:func:`build_levels` with the levels unrolled: the weights, coarse operators and line
-    factorisations of the first ``npar`` (large) levels as parallel loops, the rest in one
-    thread (CPU; the V-cycle's split, :func:`vcycle_parallel`).  Every cell is computed as in
-    :func:`build_levels`, so the levels are the same bit for bit."""
+    """:func:`build_levels` with the levels unrolled: the first ``npar`` (large) levels as
+    parallel loops, the rest in one thread (CPU; the V-cycle's split, :func:`vcycle_parallel`).
+    Every cell is computed as in :func:`build_levels`, so the levels are the same bit for bit."""
     for l in ti.static(range(nlev)):
         if ti.static(l < npar):
-            if ti.static(l < nlev - 1):
-                for i, k in ti.ndrange(lv[l, L_NX], nz):
-                    _weights_cell(mg, lv, l, i, k, nz)
-                for I, k in ti.ndrange(lv[l + 1, L_NX], nz):
-                    _coarsen_cell(mg, lv, l, I, k, nz)
-            for i in range(lv[l, L_NX]):
-                _factor_line(mg, lv, l, i, nz)
+            _build_level(mg, lv, l, nz, nlev)
         else:
             ti.loop_config(serialize=True)
             for _ in range(1):
-                if ti.static(l < nlev - 1):
-                    for i, k in ti.ndrange(lv[l, L_NX], nz):
-                        _weights_cell(mg, lv, l, i, k, nz)
-                    for I, k in ti.ndrange(lv[l + 1, L_NX], nz):
-                        _coarsen_cell(mg, lv, l, I, k, nz)
-                for i in range(lv[l, L_NX]):
-                    _factor_line(mg, lv, l, i, nz)
+                _build_level(mg, lv, l, nz, nlev)
 
 
 @ti.kernel
