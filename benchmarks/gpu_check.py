@@ -40,7 +40,12 @@ TOLERANCE = {"still_tank.max_speed": ("abs", 1e-4), "dam_break.front": ("rel", 0
              "pile.max_speed": ("abs", 5e-3), "pile.max_overlap": ("abs", 3e-4),
              "pile.height": ("abs", 0.05), "porous_dam_break.rms_035": ("rel", 0.02),
              "porous_dam_break.rms_075": ("rel", 0.02), "wave_maker.height": ("rel", 0.01),
-             "wave_maker.period": ("rel", 0.005), "packing.swl_x": ("abs", 0.75), "packing.moved_max": ("abs", 0.0375)}
+             "wave_maker.period": ("rel", 0.005), "packing.swl_x": ("abs", 0.75), "packing.moved_max": ("abs", 0.0375),
+             # the same sums in the same order; float32 sqrt and asin differ by backend: on llvmpipe the
+             # area differs by 1.8e-9, its square by 5.6e-7, the covers not at all (2026-12-20); a
+             # CUDA device's fast float32 functions are not llvmpipe's, hence the room
+             "stone_porosity.area": ("rel", 1e-6), "stone_porosity.area_sq": ("rel", 1e-5),
+             "stone_porosity.x_cover": ("rel", 1e-6), "stone_porosity.z_cover": ("rel", 1e-6)}
 
 
 # ------------------------------------------------------------------ the checks (run in a child)
@@ -174,6 +179,28 @@ def check_pile(a):
                 height=float((m.state()["pos"][:, 1]).max()))
 
 
+def check_stone_porosity(a):
+    """1500 seeded discs (the paper's D) over the paper's 400 x 112 flume grid, smoothed over D:
+    the disc area, its square summed over the cells (a field fingerprint) and the covered face
+    lengths (tisim.coupling.StonePorosity)."""
+    import numpy as np
+
+    import tisim
+
+    tisim.init(arch=a.arch, precision=a.precision)
+    from tisim.coupling import StonePorosity
+    from tisim.grid import Grid
+
+    rng = np.random.default_rng(5)
+    pos = rng.uniform([150.0, -10.0], [200.0, 3.0], size=(1500, 2))
+    rad = rng.uniform(0.15, 0.1875, 1500)
+    sp = StonePorosity(Grid(x0=0.0, z0=-22.1, dx=1.0, dz=0.25, nx=400, nz=112), 1500, 0.1875, smoothing=0.375)
+    sp.update(pos, rad)
+    area = sp.cell_area
+    return dict(area=float(area.sum()), area_sq=float((area ** 2).sum()), x_cover=float(sp.x_face_fraction.sum()),
+                z_cover=float(sp.z_face_fraction.sum()), discs=float((np.pi * rad ** 2).sum()))
+
+
 def check_stones(a, n):
     from tisim.bench import _grid, dem_throughput
 
@@ -250,6 +277,7 @@ CHECKS = {
     "porous_dam_break": (check_porous_dam_break, 200),
     "wave_maker": (check_wave_maker, 200),
     "packing": (check_packing, 300),
+    "stone_porosity": (check_stone_porosity, 120),
     "stones_1e5": (lambda a: check_stones(a, 20000 if a.dry else 100000), 150),
     "stones_1e6": (lambda a: check_stones(a, 50000 if a.dry else 1000000), 200),
     "flume_1600x448": (lambda a: check_flume(a, 2 if a.dry else 4), 150),
