@@ -163,3 +163,5 @@ def test_bad_arguments_are_refused_with_the_value():
         sp.update(np.zeros((3, 2)), 0.1)
     with pytest.raises(ValueError, match="max_radius"):
         sp.update(np.zeros((1, 2)), 0.2)
+    with pytest.raises(ValueError, match="stone 1 at"):
+        sp.update([[0.0, 0.0], [np.nan, 0.0]], 0.1)

@@ -235,6 +235,10 @@ class StonePorosity:
         n = pos.shape[0]
         if n > self.capacity:
             raise ValueError(f"StonePorosity.update: {n} stones; allowed: at most capacity = {self.capacity}")
+        if n and not (np.isfinite(pos).all() and np.isfinite(rad).all()):
+            bad = int(np.flatnonzero(~(np.isfinite(pos).all(axis=1) & np.isfinite(rad)))[0])
+            raise ValueError(f"StonePorosity.update: stone {bad} at {pos[bad].tolist()} with radius {rad[bad]!r}; "
+                             "allowed: finite positions and radii")
         if n and rad.max() > self.max_radius * (1 + 1e-12):
             raise ValueError(f"StonePorosity.update: a radius of {rad.max()!r} m; allowed: at most max_radius = {self.max_radius!r} m")
         if n == 0:
