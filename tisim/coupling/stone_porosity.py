@@ -18,8 +18,10 @@ W(x1, z1) - W(x0, z1) - W(x1, z0) + W(x0, z0) of it.  A face at x = X covers the
 [z_c - s, z_c + s] intersected with the face; a face at z = Z the same with x and z swapped.
 
 Sums.  The stones are binned by counting sort (the stone model's :mod:`spatial_hash`, bins of a
-stone diameter) and every cell and face gathers the discs of the bins it overlaps, in bin and
-stone order: no atomics, the same sums on every backend and every run.  Overlapping discs are
+stone diameter over the stones' own box) and every cell and face gathers the discs of the bins
+it overlaps, in bin and stone order: no atomics, the same sums on every backend and every run.
+The gather runs on the cells the discs reach, the smoothing on those widened by a cell per
+diffusion step, all in one kernel launch.  Overlapping discs are
 counted twice (the stone model's overlaps are ~1e-3 of a diameter).
 
 Smoothing.  Explicit conservative diffusion of each field (cells, x-faces, z-faces on their
@@ -119,31 +121,20 @@ def _gather(st: ti.template(), rad: ti.template(), par: ti.template(), cells: ti
     return s
 
 
-@ti.kernel
-def solid_sums(st: ND, rad: ND, par: ND, cells: ND, items: ND, A: ND, LX: ND, LZ: ND,
-               i0: ti.i32, i1: ti.i32, k0: ti.i32, k1: ti.i32, parallel: ti.template()):
-    """Bin the stones, then gather: A[i, k] = disc area in cell (i, k) [m^2]; LX[i, k] = covered
-    length of x-face (i, k), LZ[i, k] of z-face (i, k) [m] (grid.py's index convention), for the
-    cells i0 <= i < i1, k0 <= k < k1 that the discs can reach (the caller zeroed the rest)."""
-    sh.hash_build(st, par, cells, items, parallel)
-    x0, z0, dx, dz = par[P_X0], par[P_Z0], par[P_DX], par[P_DZ]
+@ti.func
+def _zero_box(a: ti.template(), i0, i1, k0, k1, serial: ti.template()):
+    ti.loop_config(serialize=serial)
     for i, k in ti.ndrange((i0, i1), (k0, k1)):
-        A[i, k] = _gather(st, rad, par, cells, items, x0 + i * dx, x0 + (i + 1) * dx, z0 + k * dz,
-                          z0 + (k + 1) * dz, 0)
-    for i, k in ti.ndrange((i0, i1 + 1), (k0, k1)):
-        x = x0 + i * dx
-        LX[i, k] = _gather(st, rad, par, cells, items, x, x, z0 + k * dz, z0 + (k + 1) * dz, 1)
-    for i, k in ti.ndrange((i0, i1), (k0, k1 + 1)):
-        z = z0 + k * dz
-        LZ[i, k] = _gather(st, rad, par, cells, items, x0 + i * dx, x0 + (i + 1) * dx, z, z, 2)
+        a[i, k] = 0.0
 
 
-@ti.kernel
-def diffuse(a: ND, tmp: ND, cx: float, cz: float, i0: ti.i32, i1: ti.i32, k0: ti.i32, k1: ti.i32):
+@ti.func
+def _diffuse(a: ti.template(), tmp: ti.template(), cx, cz, i0, i1, k0, k1, serial: ti.template()):
     """One explicit conservative diffusion step of a[i, k] (cx = dtau / dx^2, cz = dtau / dz^2 on
     the array's own lattice), no flux through its ends; tmp is scratch of the same shape.  Only
     the box i0 <= i < i1, k0 <= k < k1 is updated: the caller keeps the field zero outside it."""
     n, m = a.shape[0], a.shape[1]
+    ti.loop_config(serialize=serial)
     for i, k in ti.ndrange((i0, i1), (k0, k1)):
         v = a[i, k]
         f = 0.0
@@ -156,14 +147,46 @@ def diffuse(a: ND, tmp: ND, cx: float, cz: float, i0: ti.i32, i1: ti.i32, k0: ti
         if k + 1 < m:
             f += cz * (a[i, k + 1] - v)
         tmp[i, k] = v + f
+    ti.loop_config(serialize=serial)
     for i, k in ti.ndrange((i0, i1), (k0, k1)):
         a[i, k] = tmp[i, k]
 
 
 @ti.kernel
-def zero_box(a: ND, i0: ti.i32, i1: ti.i32, k0: ti.i32, k1: ti.i32):
-    for i, k in ti.ndrange((i0, i1), (k0, k1)):
-        a[i, k] = 0.0
+def update_fields(st: ND, rad: ND, par: ND, cells: ND, items: ND, A: ND, LX: ND, LZ: ND, TA: ND, TX: ND, TZ: ND,
+                  box: ND, cx: float, cz: float, steps: ti.template(), parallel: ti.template(),
+                  serial: ti.template()):
+    """The whole update in one launch (a launch costs ~100 us on the CPU here, more than the work
+    on a section's few thousand cells).  box (i32 [12]): the cells the last update wrote (0-3),
+    the cells the discs reach (4-7) and those widened by a cell per diffusion step (8-11), each
+    (i0, i1, k0, k1) of cells; the faces take one more column (x) or row (z).
+
+    Zero the old box; bin the stones; gather A[i, k] = disc area in cell (i, k) [m^2], LX[i, k]
+    = covered length of x-face (i, k), LZ[i, k] of z-face (i, k) [m] (grid.py's index
+    convention); then ``steps`` diffusion steps of each on the widened box.  ``serial``: the
+    loops in one thread (the CPU: on the 2-core VM two threads did not speed up even the
+    gathers, ~0.25 us a cell: 3.3 against 2.7 ms for 1500 discs)."""
+    _zero_box(A, box[0], box[1], box[2], box[3], serial)
+    _zero_box(LX, box[0], box[1] + 1, box[2], box[3], serial)
+    _zero_box(LZ, box[0], box[1], box[2], box[3] + 1, serial)
+    sh.hash_build(st, par, cells, items, parallel)
+    x0, z0, dx, dz = par[P_X0], par[P_Z0], par[P_DX], par[P_DZ]
+    ti.loop_config(serialize=serial)
+    for i, k in ti.ndrange((box[4], box[5]), (box[6], box[7])):
+        A[i, k] = _gather(st, rad, par, cells, items, x0 + i * dx, x0 + (i + 1) * dx, z0 + k * dz,
+                          z0 + (k + 1) * dz, 0)
+    ti.loop_config(serialize=serial)
+    for i, k in ti.ndrange((box[4], box[5] + 1), (box[6], box[7])):
+        x = x0 + i * dx
+        LX[i, k] = _gather(st, rad, par, cells, items, x, x, z0 + k * dz, z0 + (k + 1) * dz, 1)
+    ti.loop_config(serialize=serial)
+    for i, k in ti.ndrange((box[4], box[5]), (box[6], box[7] + 1)):
+        z = z0 + k * dz
+        LZ[i, k] = _gather(st, rad, par, cells, items, x0 + i * dx, x0 + (i + 1) * dx, z, z, 2)
+    for _ in ti.static(range(steps)):
+        _diffuse(A, TA, cx, cz, box[8], box[9], box[10], box[11], serial)
+        _diffuse(LX, TX, cx, cz, box[8], box[9] + 1, box[10], box[11], serial)
+        _diffuse(LZ, TZ, cx, cz, box[8], box[9], box[10], box[11] + 1, serial)
 
 
 def diffusion_steps(sigma: float, dx: float, dz: float) -> tuple[int, float, float]:
@@ -200,33 +223,43 @@ class StonePorosity:
         runtime.ensure_init()
         self.grid, self.capacity, self.max_radius, self.smoothing = grid, int(capacity), float(max_radius), float(smoothing)
         g = grid
-        h = 2.0 * self.max_radius
-        hx0, hz0, h, ncx, ncz = sh.grid_geometry((g.x0, g.x1), (g.z0, g.z1), h)
         nd = lambda dtype, *shape: runtime.ndarray("stone_porosity", dtype, shape)  # noqa: E731
         self.par = nd("f", NPAR)
-        p = np.zeros(NPAR)
-        p[[P_X0, P_Z0, P_DX, P_DZ, P_RMAX]] = g.x0, g.z0, g.dx, g.dz, self.max_radius
-        p[[sh.H_X0, sh.H_Z0, sh.H_CELL, sh.H_NCX, sh.H_NCZ]] = hx0, hz0, h, ncx, ncz
-        self.par.from_numpy(p.astype(runtime.np_real()))
+        self._par = np.zeros(NPAR)
+        self._par[[P_X0, P_Z0, P_DX, P_DZ, P_RMAX]] = g.x0, g.z0, g.dx, g.dz, self.max_radius
         self._n = 0
+        self._ncell = -1
         self.cells = self.items = self.st = self.rad = None
-        self._ncell = ncx * ncz
         self.A = nd("f", g.nx, g.nz)
         self.LX = nd("f", g.nx + 1, g.nz)
         self.LZ = nd("f", g.nx, g.nz + 1)
         self._tmp = [nd("f", g.nx, g.nz), nd("f", g.nx + 1, g.nz), nd("f", g.nx, g.nz + 1)]
         self._steps = diffusion_steps(self.smoothing, g.dx, g.dz)
         self.parallel = runtime.parallel_algorithms()
-        self._box = None  # (i0, i1, k0, k1): the cells the last update may have written
+        self.serial = bool(runtime.is_cpu() and not self.parallel)
+        self._box = (0, g.nx, 0, g.nz)  # (i0, i1, k0, k1): the cells the last update wrote (all, at first)
+        self._boxes = nd("i", 12)
 
-    def _arrays(self, n):
+    def _arrays(self, n, ncell):
+        nd = lambda dtype, *shape: runtime.ndarray("stone_porosity", dtype, shape)  # noqa: E731
         if n != self._n:  # sized to the stones given (hash_build bins every entry of st)
-            nd = lambda dtype, *shape: runtime.ndarray("stone_porosity", dtype, shape)  # noqa: E731
             self.st = nd(ti.types.vector(2, runtime.real()), n)
             self.rad = nd("f", n)
-            self.cells = nd("i", 3, self._ncell + 1)
             self.items = nd("i", 2, n)
             self._n = n
+        if ncell != self._ncell:  # sized to the bins over the stones (hash_build scans them all)
+            self.cells = nd("i", 3, ncell + 1)
+            self._ncell = ncell
+
+    def _hash_grid(self, lo, hi):
+        """Bins of a stone diameter over the stones' box lo..hi [m] with a bin of margin, their
+        counts rounded up to multiples of 8 (a box that moves a little keeps its arrays)."""
+        h = 2.0 * self.max_radius
+        ncx = -(-(int(np.ceil((hi[0] - lo[0]) / h)) + 2) // 8) * 8
+        ncz = -(-(int(np.ceil((hi[1] - lo[1]) / h)) + 2) // 8) * 8
+        self._par[[sh.H_X0, sh.H_Z0, sh.H_CELL, sh.H_NCX, sh.H_NCZ]] = lo[0] - h, lo[1] - h, h, ncx, ncz
+        self.par.from_numpy(self._par.astype(runtime.np_real()))
+        return ncx * ncz
 
     def update(self, positions, radii) -> None:
         """Recompute the fractions for discs at ``positions`` [n, 2] (x, z) with ``radii`` [n] [m]."""
@@ -242,10 +275,13 @@ class StonePorosity:
         if n and rad.max() > self.max_radius * (1 + 1e-12):
             raise ValueError(f"StonePorosity.update: a radius of {rad.max()!r} m; allowed: at most max_radius = {self.max_radius!r} m")
         if n == 0:
-            self._zero()
+            for a in (self.A, self.LX, self.LZ):
+                a.fill(0.0)
             self._box = (0, 0, 0, 0)
             return
-        self._arrays(n)
+        lo = pos.min(axis=0) - self.max_radius
+        hi = pos.max(axis=0) + self.max_radius
+        self._arrays(n, self._hash_grid(lo, hi))
         f = runtime.np_real()
         self.st.from_numpy(pos.astype(f))
         self.rad.from_numpy(np.ascontiguousarray(rad, dtype=f))
@@ -255,32 +291,15 @@ class StonePorosity:
         # spreads one cell per step, so it stays zero outside: the same sums as on the whole grid)
         g = self.grid
         steps, cx, cz = self._steps
-        lo = pos.min(axis=0) - self.max_radius
-        hi = pos.max(axis=0) + self.max_radius
         i0 = int(np.clip(np.floor((lo[0] - g.x0) / g.dx), 0, g.nx))
         i1 = int(np.clip(np.floor((hi[0] - g.x0) / g.dx) + 1, i0, g.nx))
         k0 = int(np.clip(np.floor((lo[1] - g.z0) / g.dz), 0, g.nz))
         k1 = int(np.clip(np.floor((hi[1] - g.z0) / g.dz) + 1, k0, g.nz))
         box = (max(i0 - steps, 0), min(i1 + steps, g.nx), max(k0 - steps, 0), min(k1 + steps, g.nz))
-        self._zero()
-        solid_sums(self.st, self.rad, self.par, self.cells, self.items, self.A, self.LX, self.LZ,
-                   i0, i1, k0, k1, cap)
-        for a, tmp, (di, dk) in zip((self.A, self.LX, self.LZ), self._tmp, ((0, 0), (1, 0), (0, 1))):
-            b = (box[0], min(box[1] + di, g.nx + di), box[2], min(box[3] + dk, g.nz + dk))
-            for _ in range(steps):
-                diffuse(a, tmp, cx, cz, *b)
+        self._boxes.from_numpy(np.asarray(self._box + (i0, i1, k0, k1) + box, dtype=np.int32))
+        update_fields(self.st, self.rad, self.par, self.cells, self.items, self.A, self.LX, self.LZ, *self._tmp,
+                      self._boxes, cx, cz, steps, cap, self.serial)
         self._box = box
-
-    def _zero(self):
-        """Zero the box the last update wrote (all of it before the first)."""
-        g = self.grid
-        b = self._box
-        if b is None:
-            for a in (self.A, self.LX, self.LZ):
-                a.fill(0.0)
-        else:
-            for a, (di, dk) in zip((self.A, self.LX, self.LZ), ((0, 0), (1, 0), (0, 1))):
-                zero_box(a, b[0], min(b[1] + di, g.nx + di), b[2], min(b[3] + dk, g.nz + dk))
 
     @property
     def cell_area(self) -> np.ndarray:
