@@ -7,7 +7,11 @@ iterations per step, medians over repeats, float64 and float32.  interFoam: the 
 tutorial as shipped and 4 times refined (shared/peers/openfoam/run.sh cases B and C, fixed
 step), its cell-updates/s and pressure iterations per step.
 
-    python benchmarks/flume_throughput.py [--quick] [--no-peer]
+    python benchmarks/flume_throughput.py [--quick] [--no-peer] [--threads]
+
+--threads adds the paper's grid in float64 with the parallel path forced (``SERIAL_BELOW = 0``
+in tisim/flume/model.py; that grid normally runs its step in one thread), to check the
+threshold on the machine at hand.
 """
 from __future__ import annotations
 
@@ -41,10 +45,13 @@ water = {{ regions = [ {[[float(x), -22.1] for x in (0.0, 400.0)] + [[400.0 - 2.
 """
 
 
-def tisim_rate(refine, precision, steps, repeats):
+def tisim_rate(refine, precision, steps, repeats, force_parallel=False):
     code = f"""
 import json, time, statistics, tisim
 tisim.init(precision={precision!r})
+import tisim.flume.model
+if {force_parallel!r}:
+    tisim.flume.model.SERIAL_BELOW = 0
 from tisim.scene import Scene
 import sys
 sys.path.insert(0, {str(HERE)!r})
@@ -89,19 +96,23 @@ def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--quick", action="store_true")
     p.add_argument("--no-peer", action="store_true")
+    p.add_argument("--threads", action="store_true", help="also the paper's grid with the parallel path forced")
     p.add_argument("--out", default=str(HERE / "results" / "flume_throughput.json"))
     a = p.parse_args(argv)
     steps, repeats = (5, 2) if a.quick else (30, 3)
     rows = []
-    for refine in (1, 4):
-        for prec in ("64", "32"):
-            st = max(2, steps // (8 if refine == 4 else 1))
-            r = tisim_rate(refine, prec, st, repeats)
-            r.update(refine=refine, precision=prec)
-            rows.append(r)
-            print(f"tisim {r['nx']} x {r['nz']} float{prec}: {r['rate']:.3e} cell-updates/s, "
-                  f"{r['iterations']:.1f} CG iterations/step, {r['ms_per_step']:.1f} ms/step "
-                  f"({'1 thread' if r['serial'] else 'parallel'}, {r['levels']} MG levels)", flush=True)
+    runs = [(refine, prec, False) for refine in (1, 4) for prec in ("64", "32")]
+    if a.threads:
+        runs.insert(1, (1, "64", True))
+    for refine, prec, forced in runs:
+        st = max(2, steps // (8 if refine == 4 else 1))
+        r = tisim_rate(refine, prec, st, repeats, force_parallel=forced)
+        r.update(refine=refine, precision=prec, forced_parallel=forced)
+        rows.append(r)
+        print(f"tisim {r['nx']} x {r['nz']} float{prec}: {r['rate']:.3e} cell-updates/s, "
+              f"{r['iterations']:.1f} CG iterations/step, {r['ms_per_step']:.1f} ms/step "
+              f"({'1 thread' if r['serial'] else 'parallel'}{', forced' if forced else ''}, {r['levels']} MG levels)",
+              flush=True)
     peer = {} if a.no_peer else interfoam()
     for name, r in peer.items():
         print(f"interFoam {name}: {r['cells']} cells, {r['rate']:.3e} cell-updates/s  [{r['line']}]", flush=True)
