@@ -21,7 +21,8 @@ def segment_area(r, d):
 def test_a_disc_area_summed_over_the_cells_is_pi_r_squared():
     """For discs placed anywhere (straddling faces and corners, smaller and larger than a cell),
     the cell areas add up to pi r^2 to 1e-14 of it (the issue asks 1e-12; measured 8e-16), and
-    no cell holds more than its own area or less than nothing."""
+    no cell holds more than its own area or less than nothing; the same with fewer stones than
+    the capacity."""
     rng = np.random.default_rng(3)
     for r in (0.1, 0.4, 1.3):
         sp = StonePorosity(GRID, 1, r)
@@ -32,6 +33,10 @@ def test_a_disc_area_summed_over_the_cells_is_pi_r_squared():
             err = abs(a.sum() - math.pi * r * r) / (math.pi * r * r)
             assert err < 1e-14, f"disc r = {r} at {c}: the cells hold {a.sum()!r} m^2 against pi r^2 (error {err:.2e})"
             assert a.min() >= 0.0 and a.max() <= GRID.dx * GRID.dz * (1 + 1e-12)
+    # fewer stones than the capacity: the spare slots add nothing
+    sp = StonePorosity(GRID, 50, 0.4)
+    sp.update([[0.3, -0.2]], [0.4])
+    assert abs(sp.cell_area.sum() - math.pi * 0.16) < 1e-14 * math.pi * 0.16, "spare slots changed the sum"
 
 
 def test_cell_areas_of_cut_discs_against_the_circular_segment():
@@ -165,3 +170,5 @@ def test_bad_arguments_are_refused_with_the_value():
         sp.update(np.zeros((1, 2)), 0.2)
     with pytest.raises(ValueError, match="stone 1 at"):
         sp.update([[0.0, 0.0], [np.nan, 0.0]], 0.1)
+    with pytest.raises(ValueError, match="radii > 0"):
+        sp.update([[0.0, 0.0], [1.0, 0.0]], [0.1, 0.0])

@@ -18,11 +18,11 @@ W(x1, z1) - W(x0, z1) - W(x1, z0) + W(x0, z0) of it.  A face at x = X covers the
 [z_c - s, z_c + s] intersected with the face; a face at z = Z the same with x and z swapped.
 
 Sums.  The stones are binned by counting sort (the stone model's :mod:`spatial_hash`, bins of a
-stone diameter over the stones' own box) and every cell and face gathers the discs of the bins
-it overlaps, in bin and stone order: no atomics, the same sums on every backend and every run.
+stone diameter over the flume) and every cell and face gathers the discs of the bins it
+overlaps, in bin and stone order: no atomics, the same sums on every backend and every run.
 The gather runs on the cells the discs reach, the smoothing on those widened by a cell per
-diffusion step, all in one kernel launch.  Overlapping discs are
-counted twice (the stone model's overlaps are ~1e-3 of a diameter).
+diffusion step, all in one kernel launch.  Overlapping discs are counted twice (the stone
+model's overlaps are ~1e-3 of a diameter).
 
 Smoothing.  Explicit conservative diffusion of each field (cells, x-faces, z-faces on their
 own lattices, no flux through the array's ends) for a time tau = sigma^2 / 2, which spreads a
@@ -90,14 +90,9 @@ def disc_segment_cover(c_along, c_across, r, line, lo, hi):
 def _bins(par: ti.template(), x0, x1, z0, z1):
     """The hash bins a box [x0, x1] x [z0, z1] widened by the largest radius overlaps."""
     r = par[P_RMAX]
-    ncx = ti.cast(par[sh.H_NCX], ti.i32)
-    ncz = ti.cast(par[sh.H_NCZ], ti.i32)
-    h = par[sh.H_CELL]
-    ia = ti.math.clamp(ti.cast(ti.floor((x0 - r - par[sh.H_X0]) / h), ti.i32), 0, ncx - 1)
-    ib = ti.math.clamp(ti.cast(ti.floor((x1 + r - par[sh.H_X0]) / h), ti.i32), 0, ncx - 1)
-    ka = ti.math.clamp(ti.cast(ti.floor((z0 - r - par[sh.H_Z0]) / h), ti.i32), 0, ncz - 1)
-    kb = ti.math.clamp(ti.cast(ti.floor((z1 + r - par[sh.H_Z0]) / h), ti.i32), 0, ncz - 1)
-    return ia, ib, ka, kb, ncx
+    ia, ka = sh.cell_coords(par, ti.Vector([x0 - r, z0 - r]))
+    ib, kb = sh.cell_coords(par, ti.Vector([x1 + r, z1 + r]))
+    return ia, ib, ka, kb, ti.cast(par[sh.H_NCX], ti.i32)
 
 
 @ti.func
@@ -224,12 +219,20 @@ class StonePorosity:
         self.grid, self.capacity, self.max_radius, self.smoothing = grid, int(capacity), float(max_radius), float(smoothing)
         g = grid
         nd = lambda dtype, *shape: runtime.ndarray("stone_porosity", dtype, shape)  # noqa: E731
+        hx0, hz0, h, ncx, ncz = sh.grid_geometry((g.x0, g.x1), (g.z0, g.z1), 2.0 * self.max_radius)
         self.par = nd("f", NPAR)
-        self._par = np.zeros(NPAR)
-        self._par[[P_X0, P_Z0, P_DX, P_DZ, P_RMAX]] = g.x0, g.z0, g.dx, g.dz, self.max_radius
-        self._n = 0
-        self._ncell = -1
-        self.cells = self.items = self.st = self.rad = None
+        p = np.zeros(NPAR)
+        p[[P_X0, P_Z0, P_DX, P_DZ, P_RMAX]] = g.x0, g.z0, g.dx, g.dz, self.max_radius
+        p[[sh.H_X0, sh.H_Z0, sh.H_CELL, sh.H_NCX, sh.H_NCZ]] = hx0, hz0, h, ncx, ncz
+        self.par.from_numpy(p.astype(runtime.np_real()))
+        # hash_build bins every entry: the slots past the stones given hold radius-0 discs beyond
+        # the grid's corner (binned into the corner bin, they add nothing to any sum)
+        self._spare = (hx0 - 10.0 * h, hz0 - 10.0 * h)
+        self.st = nd(ti.types.vector(2, runtime.real()), self.capacity)
+        self.rad = nd("f", self.capacity)
+        self.items = nd("i", 2, self.capacity)
+        self.cells = nd("i", 3, ncx * ncz + 1)
+        self._cap = (sh.launch_cap(self.capacity), sh.launch_cap(ncx * ncz + 1))
         self.A = nd("f", g.nx, g.nz)
         self.LX = nd("f", g.nx + 1, g.nz)
         self.LZ = nd("f", g.nx, g.nz + 1)
@@ -240,27 +243,6 @@ class StonePorosity:
         self._box = (0, g.nx, 0, g.nz)  # (i0, i1, k0, k1): the cells the last update wrote (all, at first)
         self._boxes = nd("i", 12)
 
-    def _arrays(self, n, ncell):
-        nd = lambda dtype, *shape: runtime.ndarray("stone_porosity", dtype, shape)  # noqa: E731
-        if n != self._n:  # sized to the stones given (hash_build bins every entry of st)
-            self.st = nd(ti.types.vector(2, runtime.real()), n)
-            self.rad = nd("f", n)
-            self.items = nd("i", 2, n)
-            self._n = n
-        if ncell != self._ncell:  # sized to the bins over the stones (hash_build scans them all)
-            self.cells = nd("i", 3, ncell + 1)
-            self._ncell = ncell
-
-    def _hash_grid(self, lo, hi):
-        """Bins of a stone diameter over the stones' box lo..hi [m] with a bin of margin, their
-        counts rounded up to multiples of 8 (a box that moves a little keeps its arrays)."""
-        h = 2.0 * self.max_radius
-        ncx = -(-(int(np.ceil((hi[0] - lo[0]) / h)) + 2) // 8) * 8
-        ncz = -(-(int(np.ceil((hi[1] - lo[1]) / h)) + 2) // 8) * 8
-        self._par[[sh.H_X0, sh.H_Z0, sh.H_CELL, sh.H_NCX, sh.H_NCZ]] = lo[0] - h, lo[1] - h, h, ncx, ncz
-        self.par.from_numpy(self._par.astype(runtime.np_real()))
-        return ncx * ncz
-
     def update(self, positions, radii) -> None:
         """Recompute the fractions for discs at ``positions`` [n, 2] (x, z) with ``radii`` [n] [m]."""
         pos = np.asarray(positions, float).reshape(-1, 2)
@@ -268,10 +250,11 @@ class StonePorosity:
         n = pos.shape[0]
         if n > self.capacity:
             raise ValueError(f"StonePorosity.update: {n} stones; allowed: at most capacity = {self.capacity}")
-        if n and not (np.isfinite(pos).all() and np.isfinite(rad).all()):
-            bad = int(np.flatnonzero(~(np.isfinite(pos).all(axis=1) & np.isfinite(rad)))[0])
+        ok = np.isfinite(pos).all(axis=1) & np.isfinite(rad) & (rad > 0.0)
+        if n and not ok.all():
+            bad = int(np.flatnonzero(~ok)[0])
             raise ValueError(f"StonePorosity.update: stone {bad} at {pos[bad].tolist()} with radius {rad[bad]!r}; "
-                             "allowed: finite positions and radii")
+                             "allowed: finite positions and radii > 0")
         if n and rad.max() > self.max_radius * (1 + 1e-12):
             raise ValueError(f"StonePorosity.update: a radius of {rad.max()!r} m; allowed: at most max_radius = {self.max_radius!r} m")
         if n == 0:
@@ -279,18 +262,21 @@ class StonePorosity:
                 a.fill(0.0)
             self._box = (0, 0, 0, 0)
             return
-        lo = pos.min(axis=0) - self.max_radius
-        hi = pos.max(axis=0) + self.max_radius
-        self._arrays(n, self._hash_grid(lo, hi))
         f = runtime.np_real()
-        self.st.from_numpy(pos.astype(f))
-        self.rad.from_numpy(np.ascontiguousarray(rad, dtype=f))
-        cap = (sh.launch_cap(n), sh.launch_cap(self._ncell + 1)) if self.parallel else 0
+        st = np.empty((self.capacity, 2), dtype=f)
+        st[:n], st[n:] = pos, self._spare
+        r = np.zeros(self.capacity, dtype=f)
+        r[:n] = rad
+        self.st.from_numpy(st)
+        self.rad.from_numpy(r)
+        cap = self._cap if self.parallel else 0
         # the cells the discs reach (a section covers a few % of a flume): the gather runs there
         # only, and the smoothing on that box widened by a cell per diffusion step (the field
         # spreads one cell per step, so it stays zero outside: the same sums as on the whole grid)
         g = self.grid
         steps, cx, cz = self._steps
+        lo = pos.min(axis=0) - self.max_radius
+        hi = pos.max(axis=0) + self.max_radius
         i0 = int(np.clip(np.floor((lo[0] - g.x0) / g.dx), 0, g.nx))
         i1 = int(np.clip(np.floor((hi[0] - g.x0) / g.dx) + 1, i0, g.nx))
         k0 = int(np.clip(np.floor((lo[1] - g.z0) / g.dz), 0, g.nz))
