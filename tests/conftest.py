@@ -9,8 +9,13 @@ sys.path.insert(0, os.path.dirname(__file__))
 @pytest.fixture(scope="session", autouse=True)
 def section_cache(tmp_path_factory):
     """Packed sections cached for this session only (child processes inherit it): a test never
-    reads a section packed by another session or by the user's runs."""
-    os.environ["TISIM_CACHE_DIR"] = str(tmp_path_factory.mktemp("section_cache"))
+    reads a section packed by another session or by the user's runs.  Under pytest-xdist the
+    workers share one folder (the session's), so a section two test files need is packed once
+    (the cache's lock makes the second wait for the first)."""
+    base = tmp_path_factory.getbasetemp()
+    folder = (base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base) / "section_cache"
+    folder.mkdir(parents=True, exist_ok=True)
+    os.environ["TISIM_CACHE_DIR"] = str(folder)
     return os.environ["TISIM_CACHE_DIR"]
 
 

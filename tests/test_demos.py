@@ -17,7 +17,7 @@ def test_every_demo_is_tested():
     assert {p.stem for p in DEMOS.glob("*.py")} <= set(DEMO_NAMES), "a demo without a test"
 
 
-DEMO_NAMES = ["pile_settling", "column_collapse", "revetment_packing", "revetment_coupled"]
+DEMO_NAMES = ["pile_settling", "column_collapse", "revetment_packing", "revetment_coupled", "revetment_concurrent"]
 
 
 def test_pile_settling_demo(tmp_path):
@@ -43,3 +43,14 @@ def test_revetment_coupled_demo(tmp_path):
     assert [h["wave"] for h in r["history"]] == [1], "one stage of one DEM wave in short mode"
     assert len(r["frames"]) == 3 and all(p.stat().st_size > 5000 for p in r["frames"])
     assert (tmp_path / "result.h5").exists() and (tmp_path / "profiles.png").exists()
+
+
+def test_revetment_concurrent_demo(tmp_path):
+    """The concurrent coupler advanced call by call (by time and by flume steps), a frame after each."""
+    r = load("revetment_concurrent").main(short=True, out=tmp_path)
+    t = r["times"]
+    T = 7.0
+    assert abs(t[1] - t[0] - T / 4) < 1e-9, f"advance(duration=T/4) must move the flume by T/4: {t[1] - t[0]} s"
+    assert t[2] > t[1], "advance(steps=20) must move the flume on"
+    assert len(r["frames"]) == 5 and all(p.stat().st_size > 5000 for p in r["frames"])
+    assert [h["wave"] for h in r["history"]] == [1] and (tmp_path / "profiles.png").exists()

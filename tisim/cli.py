@@ -97,6 +97,14 @@ def _check_quick(case, args):
 def _report_coupled(summary: dict):
     D = summary["diameter"]
     t = summary["timings"]
+    if summary.get("mode") == "concurrent":
+        print(f"{summary['periods']} wave periods together: x_e/D {summary['x_e_final'] / D:+.2f}; eroded "
+              f"{summary['eroded']:.2f} m2/m, deposited {summary['deposited']:.2f} m2/m; {summary['moved']} stones moved "
+              f"more than D; {summary['stones_outside_window']} outside the flume's window; largest volume error "
+              f"{max(map(abs, summary['volume_errors']), default=0.0):.1e}")
+        print(f"time: packing {t['prepare']:.0f} s, flume {t['flume']:.0f} s (spin-up and coupled steps), stones "
+              f"{t['stones']:.0f} s, porosity {t['porosity']:.0f} s, output {t['output']:.0f} s")
+        return
     print(f"stages {summary['stages']}, DEM waves {summary['waves']}: x_e/D after stage 1 "
           f"{summary['x_e_first_stage'] / D:+.2f}, final {summary['x_e_final'] / D:+.2f}; eroded "
           f"{summary['eroded']:.2f} m2/m, deposited {summary['deposited']:.2f} m2/m; {summary['moved']} stones "

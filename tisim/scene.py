@@ -2,8 +2,8 @@
 
 A case with ``[stones]`` and no ``[flume]`` builds only the stone model; no Taichi field is
 allocated for a part the case does not declare (``tisim.runtime.allocated_fields(owner)``).
-A case with ``[coupling]`` builds the staggered coupler, which builds its flume and stones
-itself, phase by phase.
+A case with ``[coupling]`` builds the staggered coupler (or the concurrent one, ``coupling.mode``),
+which builds its flume and stones itself, phase by phase.
 """
 from __future__ import annotations
 
@@ -31,9 +31,11 @@ class Scene:
         runtime.ensure_init()
         o = self.options
         if o.coupling is not None:
+            from .coupling.concurrent import ConcurrentCoupler
             from .coupling.coupler import StaggeredCoupler
 
-            self.coupler = StaggeredCoupler(self.case)
+            kind = ConcurrentCoupler if o.coupling.mode == "concurrent" else StaggeredCoupler
+            self.coupler = kind(self.case)
             return self
         if o.flume is not None:
             from .flume.model import FlumeModel

@@ -78,7 +78,14 @@ def _outputs(result: Path, details: dict) -> dict:
     import h5py
 
     out = {}
-    if details and "diameter" in details:
+    if details and details.get("mode") == "concurrent":
+        D = details["diameter"]
+        out.update(x_e_final_D=details["x_e_final"] / D, eroded=details["eroded"], deposited=details["deposited"],
+                   moved=details["moved"], periods=details["periods"],
+                   max_volume_error=max(map(abs, details["volume_errors"]), default=0.0),
+                   stones_outside_window=details["stones_outside_window"])
+        out.update({f"x_e_period{k + 1}_D": x / D for k, x in enumerate(details.get("x_e_by_period", []))})
+    elif details and "diameter" in details:
         D = details["diameter"]
         out.update(x_e_stage1_D=details["x_e_first_stage"] / D, x_e_final_D=details["x_e_final"] / D,
                    eroded=details["eroded"], stages=details["stages"])

@@ -460,7 +460,8 @@ class StaggeredCoupler:
             g = f"stages/{self.stage}"
             self.writer.append(f"{g}/waves", row["t_over_T"], units={"x_e": "m", "eroded": "m^2/m",
                                                                        "deposited": "m^2/m", "max_speed": "m/s",
-                                                                       "wall_s": "s", "dt": "s"},
+                                                                       "wall_s": "s", "dt": "s", "drag_on_stones_x": "N/m",
+                                                                       "resistance_on_water_x": "N/m"},
                                time_units="1", time_long_name="wave periods of stone time since the stage's flow record began, (t - t_record)/T",
                                **{k: v for k, v in row.items() if k != "t_over_T"})
             q = len(states)

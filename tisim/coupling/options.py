@@ -65,9 +65,20 @@ class StageOptions:
 
 
 @dataclass(frozen=True, kw_only=True)
+class ConcurrentOptions:
+    """The concurrent coupler (``mode = "concurrent"``): the flume and the stones in one loop."""
+
+    spin_up_periods: int = opt(4, ge=0, doc="wave periods the flume runs first with the stones held, so that the waves reach the structure (4: the staggered case's hot start)")
+    periods: int = opt(30, ge=1, doc="wave periods run together after the spin-up (30: the staggered case's 3 stages of 10 DEM waves at most)")
+    smoothing: float = opt(0.5, ge=0.0, unit="D", doc="sigma of the Gaussian the stones' solid fractions are smoothed with on the flume grid, in stone diameters")
+
+
+@dataclass(frozen=True, kw_only=True)
 class CouplingOptions:
     """The paper's alternation: flume period -> DEM waves until x_e settles -> section back."""
 
+    mode: str = opt("staggered", choices=("staggered", "concurrent"),
+                    doc="staggered: the paper's alternation of flume periods and DEM waves; concurrent: the flume and the stones advance together, the stones' porosity moving with them")
     x_toe: float = opt(REQUIRED, unit="m", doc="flume x of the section's origin (x = 0 of [stones])")
     record_region: tuple[float, ...] = opt(REQUIRED, unit="m", doc="x_min, x_max, z_min, z_max (section x) of the flow record")
     record_samples: int = opt(250, ge=8, le=5000, doc="samples of the record per period (T/250: 0.028 s at T = 7 s)")
@@ -76,6 +87,7 @@ class CouplingOptions:
     steady: SteadyOptions = section(SteadyOptions)
     waves: DemWaveOptions = section(DemWaveOptions)
     stages: StageOptions = section(StageOptions)
+    concurrent: ConcurrentOptions = section(ConcurrentOptions)
 
     def check(self):
         r = self.record_region

@@ -41,6 +41,26 @@ def wet_level(F, solid, z0: float, dz: float) -> np.ndarray:
     return z0 + (top + 1) * dz + part * dz
 
 
+def window_cells(grid, region, who: str):
+    """Indices (ii, kk) of the cells whose centres lie in region = (x_min, x_max, z_min, z_max) [m]."""
+    xc, zc = grid.xc(), grid.zc()
+    ii = np.nonzero((xc >= region[0]) & (xc <= region[1]))[0]
+    kk = np.nonzero((zc >= region[2]) & (zc <= region[3]))[0]
+    if ii.size < 2 or kk.size < 2:
+        raise ValueError(f"{who}: region {tuple(region)} m holds fewer than 2 x 2 cells of the flume grid "
+                         f"(x {grid.x0:g}..{grid.x0 + grid.nx * grid.dx:g} m, z {grid.z0:g}..{grid.z0 + grid.nz * grid.dz:g} m)")
+    return ii, kk
+
+
+def window_values(fields, grid, ii, kk):
+    """(u, w, F) at the window's cell centres [len(ii), len(kk)] (face velocities averaged to the
+    centres) and the water level eta [len(ii)] of its columns, from ``FlumeModel.fields()``."""
+    f = fields
+    u = 0.5 * (f["u"][ii] + f["u"][ii + 1])[:, kk]
+    w = 0.5 * (f["w"][:, kk] + f["w"][:, kk + 1])[ii]
+    return u, w, f["F"][np.ix_(ii, kk)], wet_level(f["F"][ii], f["solid"][ii], grid.z0, grid.dz)
+
+
 class FlowRecord:
     """One wave period of the flow on a window of cell centres (see the module docstring).
 
@@ -108,12 +128,7 @@ class FlowRecord:
             period = flume.wave_maker.wave.period
         g = flume.grid
         xc, zc = g.xc(), g.zc()
-        ii = np.nonzero((xc >= region[0]) & (xc <= region[1]))[0]
-        kk = np.nonzero((zc >= region[2]) & (zc <= region[3]))[0]
-        if ii.size < 2 or kk.size < 2:
-            raise ValueError(f"FlowRecord.capture: region {tuple(region)} m holds fewer than 2 x 2 cells of "
-                             f"the flume grid (x {g.x0:g}..{g.x0 + g.nx * g.dx:g} m, "
-                             f"z {g.z0:g}..{g.z0 + g.nz * g.dz:g} m)")
+        ii, kk = window_cells(g, region, "FlowRecord.capture")
         n = int(samples)
         shape = (n, ii.size, kk.size)
         u, w, F = np.zeros(shape), np.zeros(shape), np.zeros(shape)
@@ -123,11 +138,7 @@ class FlowRecord:
             target = t0 + j * period / n
             while flume.time < target - 1e-9 * period:
                 flume.step(min(flume.dt, target - flume.time))
-            f = flume.fields()
-            u[j] = 0.5 * (f["u"][ii] + f["u"][ii + 1])[:, kk]
-            w[j] = 0.5 * (f["w"][:, kk] + f["w"][:, kk + 1])[ii]
-            F[j] = f["F"][np.ix_(ii, kk)]
-            eta[j] = wet_level(f["F"][ii], f["solid"][ii], g.z0, g.dz)
+            u[j], w[j], F[j], eta[j] = window_values(flume.fields(), g, ii, kk)
             if on_sample is not None:
                 on_sample(flume)
         # finish the period so that the flume stands at t0 + T

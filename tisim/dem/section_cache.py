@@ -12,7 +12,9 @@ key loads it instead of packing, and continues bit for bit as the packing run di
   change of the DEM code packs again);
 * folder: ``$TISIM_CACHE_DIR``, else ``$XDG_CACHE_HOME/tisim/sections``, else
   ``~/.cache/tisim/sections``; ``TISIM_CACHE=off`` turns the cache off;
-* an entry that fails its checksum (or cannot be read) is ignored, said so, and replaced.
+* an entry that fails its checksum (or cannot be read) is ignored, said so, and replaced;
+* processes sharing the folder pack a section once: the one packing holds a lock on
+  ``<key>.lock`` (POSIX ``flock``), the others wait for it and then read its entry.
 """
 from __future__ import annotations
 
@@ -20,6 +22,7 @@ import hashlib
 import json
 import os
 import time as _time
+from contextlib import contextmanager
 from pathlib import Path
 
 from .. import runtime
@@ -63,18 +66,42 @@ def section_key(model) -> str:
     return hashlib.sha256(json.dumps(what, sort_keys=True).encode()).hexdigest()[:24]
 
 
+@contextmanager
+def _packing_lock(path: Path):
+    """Hold ``<key>.lock`` while an entry is looked up and, if missing, packed and stored."""
+    try:
+        import fcntl
+
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fh = open(path.with_suffix(".lock"), "w")
+    except (ImportError, OSError):  # not POSIX, or a read-only folder: at worst two processes pack it
+        yield
+        return
+    with fh:
+        fcntl.flock(fh, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(fh, fcntl.LOCK_UN)
+
+
 def prepare_cached(model, prepare, log=None) -> dict:
     """``prepare(model, log)`` (the packing recipe), or its cached result; returns the
     preparation info (with ``cache``: 'hit', 'stored' or 'off', and the entry's path)."""
-    from ..errors import InputFileError
-    from ..io.checkpoint import load_checkpoint, save_checkpoint
-
     folder = cache_folder()
     if folder is None or model.flow_given:
         info = prepare(model, log=log)
         info["cache"] = "off"
         return info
     path = folder / f"{section_key(model)}.h5"
+    with _packing_lock(path):
+        return _cached_or_packed(model, prepare, path, log)
+
+
+def _cached_or_packed(model, prepare, path: Path, log) -> dict:
+    from ..errors import InputFileError
+    from ..io.checkpoint import load_checkpoint, save_checkpoint
+
     if path.exists():
         try:
             ck = load_checkpoint(path)

@@ -15,7 +15,7 @@ import taichi as ti
 
 from .. import runtime
 from ..grid import Grid
-from . import momentum, pressure, vof
+from . import momentum, moving_porosity, pressure, vof
 from .geometry import build_porosity, initial_water
 from .layout import (BOUNDARY_CODES, B_OPEN, B_WALL, P_SOMMERFELD_C, C_CM, C_DAMP, C_F, C_GV, C_LIQ, C_LV, C_P, C_SOLID, F_G, F_GVF,
                      F_L, F_LVF, F_R1, F_R2, F_U, NC, NF, NPAR, P_ALPHA, P_DX, P_DZ, P_G, P_INFLOW_TOP,
@@ -209,12 +209,9 @@ class FlumeModel:
         C[C_CM] = por.cm
         X = np.zeros((NF, nx + 1, nz), f)
         Z = np.zeros((NF, nx, nz + 1), f)
-        X[F_G], Z[F_G] = por.gx, por.gz
-        X[F_R1], X[F_R2], Z[F_R1], Z[F_R2] = por.r1x, por.r2x, por.r1z, por.r2z
-        X[F_GVF], X[F_LVF], cmx = self._face_means(por.gv, lv_cell, por.cm, axis=0)
-        Z[F_GVF], Z[F_LVF], cmz = self._face_means(por.gv, lv_cell, por.cm, axis=1)
-        X[F_L] = X[F_G] + (1.0 - X[F_G]) * cmx
-        Z[F_L] = Z[F_G] + (1.0 - Z[F_G]) * cmz
+        Px, Pz = moving_porosity.face_fields(por.gv, por.gx, por.gz, por.cm, por.r1x, por.r2x, por.r1z, por.r2z)
+        for m, channel in enumerate(moving_porosity.FACE_CHANNELS):
+            X[channel], Z[channel] = Px[m], Pz[m]
         self.C.from_numpy(C)
         self.X.from_numpy(X)
         self.Z.from_numpy(Z)
@@ -258,20 +255,77 @@ class FlumeModel:
             p = self.par.to_numpy()
             p[P_SOMMERFELD_C] = 2 * math.pi / k / o.waves.period
             self.par.from_numpy(p)
+        self.Pc = self.Px = self.Pz = None  # pending porosity (set_porous_fields), allocated on first use
+        self.porosity_pending = False
         from .probes import Probes
 
         self.probes = Probes(o)
         self._n_arrays += 2
 
-    @staticmethod
-    def _face_means(gv, lv, cm, axis):
-        """Face means of gamma_v, lambda_v, C_M (mean of the two cells; the one cell at a boundary)."""
-        def mean(a):
-            pad = np.concatenate([a.take([0], axis=axis), a, a.take([-1], axis=axis)], axis=axis)
-            lo = pad.take(range(0, pad.shape[axis] - 1), axis=axis)
-            hi = pad.take(range(1, pad.shape[axis]), axis=axis)
-            return 0.5 * (lo + hi)
-        return mean(gv), mean(lv), mean(cm)
+    # ------------------------------------------------------------------ moving porosity
+    def set_porous_fields(self, gv, gx, gz, cm, r1x, r2x, r1z, r2z, at_once: bool = False):
+        """The porosity the flume reaches at the end of its next step (a porous body that moves:
+        the stones of the concurrent coupler; ``moving_porosity.py`` gives the equations).
+
+        gv, cm [nx, nz]: cell porosity gamma_v (0 < gv <= 1) and inertia coefficient C_M;
+        gx, r1x, r2x [nx+1, nz] and gz, r1z, r2z [nx, nz+1]: face permeability (0..1) and the
+        resistance R = r1 u + r2 |V| u [1/s, 1/m].  The obstacles stay: their cells and the faces
+        they close keep the static geometry's values, and gamma_v is floored at 1e-4 as there.
+        The next ``step()`` takes the faces' values for its whole step and the change of gamma_v
+        in its continuity and VOF equations; water volume is conserved through it.  With
+        ``at_once`` the porosity is the flume's now, with no water moved (F, the filled fraction
+        of the pores, is kept; the volume budget starts again from the water it then holds)."""
+        from .geometry import POROSITY_FLOOR
+
+        g, por = self.grid, self.porosity
+        shapes = dict(gv=(g.nx, g.nz), cm=(g.nx, g.nz), gx=(g.nx + 1, g.nz), r1x=(g.nx + 1, g.nz),
+                      r2x=(g.nx + 1, g.nz), gz=(g.nx, g.nz + 1), r1z=(g.nx, g.nz + 1), r2z=(g.nx, g.nz + 1))
+        given = dict(gv=gv, gx=gx, gz=gz, cm=cm, r1x=r1x, r2x=r2x, r1z=r1z, r2z=r2z)
+        a = {}
+        for name, shape in shapes.items():
+            v = np.asarray(given[name], float)
+            if v.shape != shape:
+                raise ValueError(f"set_porous_fields: {name} has shape {v.shape}; expected {shape} (the flume grid)")
+            if not np.all(np.isfinite(v)):
+                raise ValueError(f"set_porous_fields: {name} holds a NaN or Inf")
+            a[name] = v
+        for name, lo, hi in (("gv", 0.0, 1.0), ("gx", 0.0, 1.0), ("gz", 0.0, 1.0)):
+            bad = (a[name] < lo) | (a[name] > hi) | ((a[name] <= 0.0) if name == "gv" else False)
+            if bad.any():
+                idx = tuple(int(j) for j in np.argwhere(bad)[0])
+                raise ValueError(f"set_porous_fields: {name}{list(idx)} = {a[name][idx]:g}; expected "
+                                 f"{'0 < gv <= 1' if name == 'gv' else '0 <= ' + name + ' <= 1'}")
+        for name in ("r1x", "r2x", "r1z", "r2z"):
+            if (a[name] < 0.0).any():
+                raise ValueError(f"set_porous_fields: {name} has a negative resistance ({a[name].min():g})")
+        gv_new = np.where(por.solid, por.gv, np.maximum(a["gv"], POROSITY_FLOOR))
+        gx_new = np.where(por.gx > 0.0, a["gx"], 0.0)
+        gz_new = np.where(por.gz > 0.0, a["gz"], 0.0)
+        Px, Pz = moving_porosity.face_fields(gv_new, gx_new, gz_new, a["cm"], a["r1x"], a["r2x"], a["r1z"], a["r2z"])
+        f = runtime.np_real()
+        if at_once:
+            C, X, Z = self.C.to_numpy(), self.X.to_numpy(), self.Z.to_numpy()
+            C[C_GV], C[C_CM] = gv_new, a["cm"]
+            C[C_LV] = gv_new + (1.0 - gv_new) * a["cm"]
+            for m, channel in enumerate(moving_porosity.FACE_CHANNELS):
+                X[channel], Z[channel] = Px[m], Pz[m]
+            self.C.from_numpy(C.astype(f))
+            self.X.from_numpy(X.astype(f))
+            self.Z.from_numpy(Z.astype(f))
+            self.volume0 = float(np.sum(C[C_F] * gv_new) * g.dx * g.dz)
+            st = np.zeros(4)
+            st[vof.S_VOLUME] = self.volume0
+            self.stats.from_numpy(st.astype(f))
+            self.porosity_pending = False
+            return
+        if self.Pc is None:
+            nd = lambda *shape: runtime.ndarray("flume", "f", shape)  # noqa: E731
+            self.Pc, self.Px, self.Pz = nd(1, g.nx, g.nz), nd(*Px.shape), nd(*Pz.shape)
+            self._n_arrays += 3
+        self.Pc.from_numpy(gv_new[None].astype(f))
+        self.Px.from_numpy(Px.astype(f))
+        self.Pz.from_numpy(Pz.astype(f))
+        self.porosity_pending = True
 
     # ------------------------------------------------------------------ stepping
     def critical_dt(self) -> float:
@@ -291,9 +345,14 @@ class FlumeModel:
             # time-centred q(t + dt/2) dt (at t + dt the height one cell from the maker fell with the
             # step, -0.8 % at dt = 0.1 s on the 2 m grid; at the middle -0.2 %)
             self.wave_maker.fill(self, self.time + 0.5 * dt)
+        moving = self.porosity_pending
+        if moving:
+            moving_porosity.apply_faces(self.X, self.Z, self.Px, self.Pz, s, self.dims)
         momentum.predictor(self.C, self.X, self.Z, self.par, self.bc, dt, self.no_slip, L, R, T, self.smagorinsky, self.advective, s,
                            self.dims)
         pressure.assemble(self.C, self.X, self.Z, self.par, self.mg, self.lv, dt, L, R, T, s, self.dims)
+        if moving:
+            moving_porosity.continuity_source(self.C, self.Pc, self.par, dt, s, self.dims)
         if not self.jacobi:
             if self.gpu:
                 for lev in range(self.nlev - 1):
@@ -307,7 +366,9 @@ class FlumeModel:
         self._solve(dt)
         momentum.correct(self.C, self.X, self.Z, self.par, dt, L, R, T, s, self.dims)
         momentum.extend(self.X, self.Z, self.gpu, self.dims)
-        vof.advect(self.C, self.X, self.Z, self.par, self.stats, dt, L, R, T, s, self.dims)
+        vof.advect(self.C, self.X, self.Z, self.par, self.stats, self.Pc if moving else self.C, dt, L, R, T, s,
+                   self.dims, moving)
+        self.porosity_pending = False
         self.time += dt
         self.step_count += 1
         self.last_dt = dt
@@ -446,6 +507,8 @@ class FlumeModel:
     # ------------------------------------------------------------------ checkpoint
     def state_dict(self) -> dict:
         arrays = dict(C=self.C.to_numpy(), X=self.X.to_numpy(), Z=self.Z.to_numpy(), stats=self.stats.to_numpy())
+        if self.porosity_pending:  # a porosity given for the next step (set_porous_fields)
+            arrays.update(Pc=self.Pc.to_numpy(), Px=self.Px.to_numpy(), Pz=self.Pz.to_numpy())
         scalars = dict(time=self.time, step_count=self.step_count, dt=self.dt, last_dt=self.last_dt,
                        total_iterations=self.total_iterations, volume0=self.volume0)
         return dict(arrays=arrays, scalars=scalars, rng=None)
@@ -454,6 +517,14 @@ class FlumeModel:
         a, s = sd["arrays"], sd["scalars"]
         for name in ("C", "X", "Z", "stats"):
             getattr(self, name).from_numpy(np.asarray(a[name]))
+        self.porosity_pending = "Pc" in a
+        if self.porosity_pending:
+            if self.Pc is None:
+                nd = lambda v: runtime.ndarray("flume", "f", np.shape(v))  # noqa: E731
+                self.Pc, self.Px, self.Pz = nd(a["Pc"]), nd(a["Px"]), nd(a["Pz"])
+                self._n_arrays += 3
+            for name in ("Pc", "Px", "Pz"):
+                getattr(self, name).from_numpy(np.asarray(a[name]))
         self.time, self.step_count = float(s["time"]), int(s["step_count"])
         self.dt, self.last_dt = float(s["dt"]), float(s["last_dt"])
         self.total_iterations, self.volume0 = int(s["total_iterations"]), float(s["volume0"])

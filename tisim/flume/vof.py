@@ -73,8 +73,11 @@ def _neighbour(i, k, q):
 
 
 @ti.kernel
-def advect(C: ND, X: ND, Z: ND, par: ND, stats: ND, dt: float, left: ti.template(), right: ti.template(),
-           top: ti.template(), serial: ti.template(), dims: ti.template()):
+def advect(C: ND, X: ND, Z: ND, par: ND, stats: ND, Pc: ND, dt: float, left: ti.template(), right: ti.template(),
+           top: ti.template(), serial: ti.template(), dims: ti.template(), moving: ti.template()):
+    """One VOF step.  ``moving``: the porosity changes over the step to gamma_v^{n+1} = Pc[0]
+    (moving_porosity.py): gamma_v^{n+1} F^{n+1} = gamma_v^n F^n + net inflow, and C_GV becomes
+    gamma_v^{n+1}; otherwise Pc is not read."""
     nx, nz = grid_dims(C, dims)
     dx = par[P_DX]
     dz = par[P_DZ]
@@ -155,8 +158,14 @@ def advect(C: ND, X: ND, Z: ND, par: ND, stats: ND, dt: float, left: ti.template
     for i, k in ti.ndrange(nx, nz):
         f = 0.0
         if C[C_SOLID, i, k] < 0.5:
-            f = C[C_F, i, k] + ((X[F_FLUX, i, k] - X[F_FLUX, i + 1, k]) / dx
-                                + (Z[F_FLUX, i, k] - Z[F_FLUX, i, k + 1]) / dz) / C[C_GV, i, k]
+            net = (X[F_FLUX, i, k] - X[F_FLUX, i + 1, k]) / dx + (Z[F_FLUX, i, k] - Z[F_FLUX, i, k + 1]) / dz
+            if ti.static(moving):
+                # d(gamma_v F)/dt + div(gamma u F) = 0; the later loops see the new porosity
+                gn = Pc[0, i, k]
+                f = (C[C_F, i, k] * C[C_GV, i, k] + net) / gn
+                C[C_GV, i, k] = gn
+            else:
+                f = C[C_F, i, k] + net / C[C_GV, i, k]
         C[C_FNEW, i, k] = f
     redistribute = par[P_VOF_REDIST] > 0.5
     if redistribute:

@@ -226,17 +226,24 @@ def evolution(f, path, view=(-16.0, 27.0, -10.0, 6.0), width_px: int = 860):
 def coupler_frame(coupler, path, title: str = "", view=(-16.0, 27.0, -15.0, 6.0), width_px: int = 960):
     """A frame of a live :class:`~tisim.coupling.coupler.StaggeredCoupler` (for interactive use):
     the stones coloured by displacement / D, the initial profile, and, once a record exists,
-    its velocity vectors and water level at the stones' current phase."""
+    its velocity vectors and water level at the stones' current phase; for a
+    :class:`~tisim.coupling.concurrent.ConcurrentCoupler`, the flume's water at its current time."""
     s = coupler.stones.state()
     D = coupler.D
     fig = _fig(width_px / 100, width_px / 100 * 0.5)
     ax = fig.add_subplot(1, 1, 1)
     rec = coupler.record
+    live = getattr(coupler, "live", None)
     if rec is not None:
         phase = ((coupler.stones.time - rec.t0) / rec.period) % 1.0
         j = int(round(phase * rec.nt)) % rec.nt
         _water(ax, rec.x, rec.z, rec.u[j], rec.w[j], rec.F[j], rec.eta[j], view[2])
         title = f"{title}   t/T = {phase:.2f}" if title else f"t/T = {phase:.2f}"
+    elif live is not None and live.now is not None:  # the concurrent coupler: the flume's water now
+        u, w, F, eta = live.now
+        _water(ax, live.x, live.z, u, w, F, eta, view[2])
+        stamp = f"flume t = {coupler.flume.time:.2f} s"
+        title = f"{title}   {stamp}" if title else stamp
     disp = np.hypot(*(s["pos"] - coupler.pos0).T) / D
     pc = _discs(ax, s["pos"], s["radius"], np.minimum(disp, 3.0), clim=(0.0, 3.0))
     fig.colorbar(pc, ax=ax, shrink=0.8, label="displacement / D")

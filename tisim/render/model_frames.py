@@ -33,7 +33,7 @@ def final_outputs(kind, out_dir, result_path, title=""):
     """Figures drawn from the results at the end (gauges for a flume; Figs. 5-8 for a coupled run)."""
     if kind == "flume":
         return _flume_final(out_dir, result_path, title)
-    if kind == "staggered_coupling":
+    if kind in ("staggered_coupling", "concurrent_coupling"):
         from .coupled import render_coupled
 
         return render_coupled(result_path, out_dir)

@@ -1,0 +1,127 @@
+"""The concurrent coupler (issue 14): the flume and the stones in one loop."""
+import math
+
+import numpy as np
+import pytest
+
+from tisim.flume.model import FlumeModel
+from tisim.flume.options import FlumeOptions
+from tisim.options import parse
+
+G = 9.81
+
+
+def current_flume(U=0.5):
+    """A 40 m flume 10 m deep with a uniform current U [m/s]: let in at the left and taken out
+    at the right over the whole depth (both ends "inflow" at U), the water moving at U from the
+    start (started from rest, the ends' surge would slosh on undamped)."""
+    from tisim.flume.layout import F_U
+
+    f = FlumeModel(parse(FlumeOptions, dict(x=[0.0, 40.0], z=[-10.0, 1.0], dx=0.5, dz=0.25, density=1000.0,
+                                            left="inflow", right="inflow", inflow_velocity=U, inflow_top=0.0,
+                                            water={"level": 0.0})))
+    X = f.X.to_numpy()
+    X[F_U] = np.where(f.grid.zc()[None, :] < 0.0, U, 0.0)
+    f.X.from_numpy(X)
+    return f
+
+
+def test_a_stone_in_a_steady_current_in_the_flume_reaches_the_morison_terminal_velocity(record_property):
+    """A stone (D = 0.1 m, s = 2.65) released at rest 1 m under the surface of the flume's steady
+    0.5 m/s current, stepped inside the flume's steps on the flow the flume computes (LiveFlow):
+    3 s later it moves with the water horizontally and sinks through it at the terminal speed,
+    v = u(x_p) + (0, -w_t), w_t = sqrt((s - 1) g pi D / (2 C_D)) (buoyant weight = drag); u(x_p)
+    is the flume's own velocity at the stone, read as the stone kernel reads it.  The issue asks
+    2 % of w_t; measured 1.3e-5 (the approach w_t tanh(g' t / w_t) is not quite over at 3 s, as
+    in the stones-alone test), so the bound is 1e-4."""
+    from helpers import stones
+    from tisim.coupling.concurrent import FlumeStoneLoop
+    from tisim.coupling.live_flow import LiveFlow
+
+    U, D, s, cd = 0.5, 0.1, 2.65, 1.0
+    f = current_flume(U)
+    while f.time < 5.0:
+        f.step()
+    live = LiveFlow(f.grid, (0.0, 40.0, -10.0, 1.0))
+    live.start(f.fields())
+    m = stones([[10.0, -1.0]], 0.5 * D, domain={"x": [0.0, 40.0], "z": [-10.0, 5.0]},
+               fill={"region": [[9.0, -2.0], [11.0, -2.0], [11.0, 0.0], [9.0, 0.0]]},
+               forces={"buoyancy": "swl", "morison": True, "inertia_coefficient": 1.2, "drag_coefficient": cd,
+                       "water_density": 1000.0, "swl": 0.0}, flow={"kind": "still"})
+    loop = FlumeStoneLoop(f, m, live)
+    loop.advance(duration=3.0)
+    st = m.state()
+    x, z = st["pos"][0]
+    u, w = live.sample_now(x, z)
+    wt = math.sqrt((s - 1) * G * math.pi * D / (2 * cd))
+    want = np.array([u, w - wt])
+    err = float(np.hypot(*(st["vel"][0] - want)) / wt)
+    record_property("stone velocity (m/s)", f"{st['vel'][0].round(4).tolist()}")
+    record_property("expected u + (0, -w_t) (m/s)", f"{want.round(4).tolist()}")
+    record_property("error / w_t", f"{err:.1e}")
+    assert abs(u - U) < 0.05 * U, f"the flume's current at the stone is {u:.3f} m/s, not the {U} m/s let in"
+    assert err < 1e-4, (f"a stone in a steady current must move at the water's velocity plus the terminal "
+                        f"sinking speed: {st['vel'][0]} m/s against {want} m/s ({100 * err:.2f} % of w_t)")
+    assert loop.substeps >= 3.0 / m.dt, "the stones are sub-stepped at their own step inside the flume's"
+
+
+SHORT = {"coupling": {"concurrent": {"spin_up_periods": 3, "periods": 1}}}
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    """The quick concurrent case cut to a spin-up of 3 periods and 1 period together."""
+    import tisim
+    from tisim.case import load_case
+    from tisim.scene import Scene
+    from tisim.simulation import Simulation
+
+    tisim.init()
+    out = tmp_path_factory.mktemp("concurrent")
+    sim = Simulation(Scene(load_case("revetment_concurrent", quick=True, overrides=SHORT)).build(), out,
+                     log=lambda m: None)
+    summary = sim.run()
+    c = sim.model
+    yield dict(out=out, summary=summary, details=summary.details, final=c.stones.state(), coupler=c)
+    c.release()
+
+
+def test_the_concurrent_loop_keeps_the_water_and_every_stone(run):
+    """Volume error per period below 1e-4 (the issue's bound; measured ~1e-7 on the quick grid,
+    the VOF's cut of F near 0 and 1), no stone outside the flume's window, every stone finite."""
+    d = run["details"]
+    assert run["summary"].status == "finished", run["summary"].message
+    assert d["periods"] == 1 and d["mode"] == "concurrent"
+    worst = max(abs(v) for v in d["volume_errors"])
+    assert worst < 1e-4, f"water volume error {worst:.2e} in a period with the rubble moving (bound 1e-4)"
+    assert d["stones_outside_window"] == 0, f"{d['stones_outside_window']} stones left the flume's window"
+    assert np.isfinite(run["final"]["pos"]).all()
+
+
+def test_the_concurrent_result_has_the_staggered_layout(run):
+    """One stage: a row per period, the stone states four times a period, the profiles before and
+    after, and the figures of the staggered case drawn from them."""
+    import h5py
+
+    with h5py.File(run["out"] / "result.h5", "r") as f:
+        g = f["stages/1"]
+        assert g["waves/x_e"].shape == (1,) and g["states/pos"].shape[0] == 4
+        assert g["profile_before"].shape == g["profile_after"].shape == f["section/x"].shape
+        assert g.attrs["mode"] == "concurrent" and g.attrs["spin_up_periods"] == 3
+        assert 0.75 < g.attrs["packed_fraction_cells"] < 0.95, "the packed discs' solid fraction"
+    for name in ("profiles.png", "x_e.png"):
+        assert (run["out"] / name).stat().st_size > 5000, name
+
+
+def test_a_restart_from_the_end_of_the_spin_up_gives_the_same_stones(run, tmp_path):
+    """The coupled period run again from ``checkpoint_spun_up.h5`` (the flume's water, porosity
+    and clock, the stones and their contacts) reproduces the uninterrupted run bit for bit."""
+    from tisim.simulation import Simulation
+
+    sim = Simulation.restart(run["out"] / "checkpoint_spun_up.h5", tmp_path, log=lambda m: None)
+    assert sim.model.spun_up and sim.model.periods == 0
+    sim.run()
+    pos = sim.model.stones.state()["pos"]
+    sim.model.release()
+    assert np.array_equal(pos, run["final"]["pos"]), (
+        f"restarted stones differ by {np.abs(pos - run['final']['pos']).max():.3g} m")

@@ -1,0 +1,402 @@
+"""Concurrent two-way coupling (issue 14): the flume and the stones advance together.
+
+    c = ConcurrentCoupler(load_case("revetment_concurrent"))
+    c.prepare()                 # the stones packed by gravity, as the staggered coupler packs them
+    c.advance(duration=7.0)     # or steps=...: the flume step by step, the stones inside each
+    c.stones.state(), c.flume.fields(), c.time, c.history   # readable between calls
+
+One loop step (flume step dt_f, ~0.03-0.1 s; the stones' step ~1e-4 s):
+
+1. the stones' discs on the flume grid (:class:`StonePorosity`, smoothed over
+   ``coupling.concurrent.smoothing`` stone diameters) -> the zone's porous fields
+   (:class:`SectionPorosity`: the packed section is the zone's rubble of porosity n) -> the
+   flume's porosity at the end of its next step (``FlumeModel.set_porous_fields``: continuity
+   and VOF with d(gamma_v)/dt, so the water volume is kept while the rubble moves);
+2. the flume step t -> t + dt_f;
+3. the window's u, w at both ends of the step (:class:`LiveFlow`) -> the stones, stepped over
+   the same interval in ceil(dt_f / dt_stones) equal steps, with Morison forces from the flow
+   interpolated in time and space.
+
+The porosity handed to the flume in step 1 is that of the stones at t (they move ~1e-3 of a
+stone diameter per flume step), so the two sides are one flume step apart, as in the usual
+explicit unresolved CFD-DEM.  The water feels the rubble through the porous model's resistance
+(the zone's law with the local fraction), the stones feel the water through Morison's drag and
+inertia and the buoyancy: the two are not the same term (docs/coupling.md reports the mismatch).
+
+Phases for the Simulation: ``prepare``, then ``wave_period`` (one wave period; a checkpoint after
+each) until ``coupling.concurrent.periods``.  Results: the staggered layout with one stage
+(``stages/1/waves``: a row per period; ``stages/1/states``: ``states_per_wave`` per period;
+``profile_before``, ``profile_after``) plus ``stages/1/flume`` (volume error and stones outside
+the flume's window per period).
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import time as _time
+
+import h5py
+import numpy as np
+
+from .coupler import CouplingError, StaggeredCoupler
+from .exchange import exchange
+from .section import change_areas, moved_more_than
+
+
+class ConcurrentCoupler(StaggeredCoupler):
+    """The flume and the stones in one loop (see the module docstring); ``case`` has [flume],
+    [stones] and [coupling] with ``mode = "concurrent"``."""
+
+    kind = "concurrent_coupling"
+    phased = True
+    PHASES = ("spin_up", "wave_period")
+
+    def __init__(self, case, *, log=None):
+        super().__init__(case, log=log)
+        self.cc = self.c.concurrent
+        self.porosity = None    # StonePorosity
+        self.section = None     # SectionPorosity
+        self.live = None        # LiveFlow
+        self.loop = None        # FlumeStoneLoop
+        self.periods = 0        # wave periods done together
+        self.spun_up = False    # the flume's spin-up (stones held) is done
+        self.t_start = 0.0      # stones' time when the flume started
+        self._outside0 = self._substeps0 = 0   # counts carried over a restart
+        self.timings["porosity"] = 0.0
+
+    # ------------------------------------------------------------------ the Simulation's protocol
+    def describe(self) -> str:
+        n = self.stones.n if self.stones is not None else 0
+        return (f"concurrent coupling of the flume and {n} stones (D = {self.D:g} m) for {self.cc.periods} "
+                f"wave periods")
+
+    def next_phase(self) -> str | None:
+        if self.stones is None:
+            return "prepare"
+        if not self.spun_up:
+            return "spin_up"
+        return "wave_period" if self.periods < self.cc.periods else None
+
+    def checkpoint_copy_name(self, phase: str) -> str | None:
+        """The end of the spin-up is kept as its own checkpoint (``checkpoint_spun_up.h5``): a
+        run with other coupled settings can start from it without the flume's spin-up."""
+        return "checkpoint_spun_up.h5" if phase == "spin_up" else None
+
+    def stage_ended(self) -> bool:
+        return self.periods >= self.cc.periods
+
+    # ------------------------------------------------------------------ set-up
+    def flume_options(self):
+        """The case's flume without the stones' zone (the stones supply it), with the gauge."""
+        from ..flume.options import ProbeOptions
+
+        fo = self.o.flume
+        zones = tuple(z for z in fo.porous if z.name != self.c.porous_zone)
+        gauge = ProbeOptions(name="steadiness gauge", x=self.c.steady.gauge_x + self.c.x_toe)
+        return dataclasses.replace(fo, porous=zones, probes=(gauge,))
+
+    def start_flume(self):
+        """The flume with the packed stones' porosity (at once: no water is displaced), the
+        incident wave put in up to the foot of the structure (``steady.hot_start``)."""
+        from ..flume.model import FlumeModel
+        from .live_flow import LiveFlow
+        from .section_porosity import SectionPorosity
+        from .stone_porosity import StonePorosity
+
+        if self.stones is None:
+            self.prepare()
+        fo = self.flume_options()
+        zone = next(z for z in self.o.flume.porous if z.name == self.c.porous_zone)
+        flume = FlumeModel(fo)
+        self.warnings.extend(w for w in flume.warnings if w not in self.warnings)
+        s = self.stones.state()
+        self.porosity = StonePorosity(flume.grid, self.stones.n, float(s["radius"].max()),
+                                      smoothing=self.cc.smoothing * self.D)
+        self.porosity.update(self._flume_positions(s), s["radius"])
+        self.section = SectionPorosity.measure(flume.porosity, zone, flume.grid, fo.viscosity, self.porosity)
+        flume.set_porous_fields(**self._porous_fields(), at_once=True)
+        if self.c.steady.hot_start:
+            flume.hot_start()
+        r = self.c.record_region
+        self.live = LiveFlow(flume.grid, (r[0] + self.c.x_toe, r[1] + self.c.x_toe, r[2], r[3]), self.c.x_toe)
+        self.live.start(flume.fields())
+        self.flume = flume
+        self.t_start = self.stones.time
+        self.loop = FlumeStoneLoop(flume, self.stones, self.live, self.porosity, self.section, self.c.x_toe, self.o.guards)
+        self.stage, self.stage_pos0, self.stage_profile0 = 1, s["pos"].copy(), self.profile(s)
+        self.stage_log = [dict(stage=1, packed_fraction=list(self.section.packed), hot_start=self.c.steady.hot_start)]
+        self.log(f"concurrent: flume {flume.describe()}; packed disc fractions (cells, x-, z-faces) "
+                 + ", ".join(f"{p:.3f}" for p in self.section.packed))
+        self._write_start()
+
+    def _flume_positions(self, s):
+        return s["pos"] + np.array([self.c.x_toe, 0.0])
+
+    def _porous_fields(self) -> dict:
+        p = self.porosity
+        return self.section.fields(p.cell_fraction, p.x_face_fraction, p.z_face_fraction)
+
+    # ------------------------------------------------------------------ stepping
+    def step(self, dt: float | None = None):
+        """One flume step (of ``dt`` [s], default the flume's automatic step) with the stones
+        sub-stepped inside it."""
+        if self.flume is None:
+            self.start_flume()
+        self.loop.step(dt)
+
+    def advance(self, duration: float | None = None, steps: int | None = None):
+        """Advance by ``duration`` [s] of flume time (the last step shortened to land on it) or
+        by ``steps`` flume steps; the state is readable after the call."""
+        if self.flume is None:
+            self.start_flume()
+        self.loop.advance(duration, steps)
+
+    @property
+    def substeps(self) -> int:
+        return self.loop.substeps if self.loop is not None else self._substeps0
+
+    @property
+    def outside(self) -> int:
+        return self.loop.outside if self.loop is not None else self._outside0
+
+    def spin_up(self):
+        """The flume alone for ``spin_up_periods`` periods with the stones held (their porosity
+        stands): the waves reach the structure; then the stones' clock starts."""
+        t0 = _time.perf_counter()
+        if self.flume is None:
+            self.start_flume()
+        T = self.period
+        for k in range(self.cc.spin_up_periods):
+            self._poll_stop(f"in the concurrent run's spin-up (period {k + 1})")
+            self.loop.advance(duration=T, stones=False)
+        self.spun_up = True
+        self.t_start = self.stones.time
+        d = self.flume.check(self.o.guards)
+        wall = _time.perf_counter() - t0
+        self._take_timings()
+        self.stage_log[-1].update(spin_up_periods=self.cc.spin_up_periods, spin_up_wall_s=wall,
+                                  spin_up_volume_error=float(d["volume_error"]), flume_time_at_start=self.flume.time)
+        if self.writer is not None:
+            self.writer.set_attrs("stages/1", spin_up_periods=self.cc.spin_up_periods, flume_time_at_start=self.flume.time,
+                                  record_phase0_stone_time=self.t_start)
+        self.log(f"spin-up: {self.cc.spin_up_periods} periods of the flume with the stones held (t = "
+                 f"{self.flume.time:.1f} s), volume error {d['volume_error']:.1e}, {wall:.1f} s")
+
+    def wave_period(self) -> dict:
+        """One wave period of the concurrent run: ``states_per_wave`` stone states and a row."""
+        from ..dem.model import StoneError
+
+        t0 = _time.perf_counter()
+        if self.flume is None:
+            self.start_flume()
+        T, q = self.period, self.c.waves.states_per_wave
+        states, exchanges = [], []
+        flume_t0 = self.flume.time
+        for j in range(q):
+            self._poll_stop(f"in the concurrent run's period {self.periods + 1}")
+            self.advance(duration=flume_t0 + (j + 1) * T / q - self.flume.time)
+            try:
+                self.stones.check(self.o.guards)
+            except StoneError as exc:
+                raise CouplingError(f"concurrent run, period {self.periods + 1}: {exc}") from exc
+            states.append(self.stones.state())
+            exchanges.append(exchange(self.flume, self.stones, self.live, self.c.x_toe))
+        self.periods += 1
+        self.wave = self.periods
+        d = self.flume.check(self.o.guards)
+        s = states[-1]
+        prof = self.profile(s)
+        areas = change_areas(self.x_grid, prof, self.profile0)
+        wall = _time.perf_counter() - t0
+        row = dict(stage=1, wave=self.periods, t_over_T=(self.stones.time - self.t_start) / T, x_e=self.x_e(prof),
+                   eroded=areas["eroded"], deposited=areas["deposited"], moved=moved_more_than(self.pos0, s["pos"], self.D),
+                   moved_in_stage=moved_more_than(self.stage_pos0, s["pos"], self.D),
+                   max_speed=float(np.hypot(*s["vel"].T).max()), outside_record=self.outside,
+                   volume_error=float(d["volume_error"]), flume_steps=int(self.flume.step_count),
+                   steps=int(self.substeps), dt=float(self.stones.dt), wall_s=wall,
+                   # the porous resistance on the water against Morison's drag on the stones (exchange.py),
+                   # at the period's quarter points: the median of each
+                   exchange_mismatch=float(np.median([e["mismatch"] for e in exchanges])),
+                   exchange_cell_rms=float(np.median([e["cell_rms"] for e in exchanges])),
+                   drag_on_stones_x=float(np.median([abs(e["stones_x"]) for e in exchanges])),
+                   resistance_on_water_x=float(np.median([abs(e["water_x"]) for e in exchanges])))
+        self.history.append(row)
+        self._take_timings()
+        self.log(f"period {self.periods}/{self.cc.periods}: x_e/D = {row['x_e'] / self.D:+.2f}, eroded "
+                 f"{row['eroded']:.2f} m2, deposited {row['deposited']:.2f} m2, moved > D {row['moved']}, volume error "
+                 f"{row['volume_error']:.1e}, {wall:.1f} s")
+        self._write_wave(row, states)
+        if self.periods >= self.cc.periods:
+            self._write_end(prof)
+        return row
+
+    def _take_timings(self):
+        """The loop's seconds per part into ``timings`` (flume, stones, porosity)."""
+        for k, v in self.loop.wall.items():
+            self.timings[k] = self.timings.get(k, 0.0) + v
+            self.loop.wall[k] = 0.0
+
+    # ------------------------------------------------------------------ results
+    def _write_start(self):
+        if self.writer is None:
+            return
+        g = "stages/1"
+        w = self.writer
+        if g in w.f:
+            del w.f[g]
+        w.write_array(f"{g}/profile_before", self.stage_profile0, units="m", dims=("section_x",),
+                      long_name="section profile before the run")
+        w.set_attrs(g, mode="concurrent", packed_fraction_cells=self.section.packed[0],
+                    packed_fraction_x_faces=self.section.packed[1], packed_fraction_z_faces=self.section.packed[2],
+                    record_phase0_stone_time=self.t_start)
+
+    def _write_end(self, prof):
+        s = self.stones.state()
+        info = dict(stage=1, waves=self.periods, x_e=self.x_e(prof), moved=moved_more_than(self.pos0, s["pos"], self.D),
+                    **change_areas(self.x_grid, prof, self.profile0))
+        self.stage_log[-1].update(section=info)
+        if self.writer is not None:
+            self.writer.write_array("stages/1/profile_after", prof, units="m", dims=("section_x",),
+                                    long_name="section profile at the end of the run")
+            self.writer.set_attrs("stages/1", **{f"after_{k}": v for k, v in info.items()})
+
+    def section_stands(self) -> bool:
+        return False
+
+    def summary(self) -> dict:
+        last = self.history[-1] if self.history else None
+        nan = float("nan")
+        return dict(mode="concurrent", periods=self.periods, stones=self.stones.n,
+                    x_e_final=last["x_e"] if last else nan, eroded=last["eroded"] if last else 0.0,
+                    deposited=last["deposited"] if last else 0.0, moved=last["moved"] if last else 0,
+                    stones_outside_window=self.outside, volume_errors=[h["volume_error"] for h in self.history],
+                    x_e_by_period=[h["x_e"] for h in self.history],
+                    eroded_by_period=[h["eroded"] for h in self.history],
+                    timings=dict(self.timings), diameter=self.D)
+
+    # ------------------------------------------------------------------ checkpoints
+    def own_state(self) -> dict:
+        d = super().own_state()
+        d.update(periods=self.periods, spun_up=self.spun_up, t_start=self.t_start, outside=self.outside, substeps=self.substeps,
+                 packed=list(self.section.packed) if self.section else None)
+        return d
+
+    def restore(self, models: dict, own: dict, result_path=None):
+        super().restore(models, own, result_path)
+        self.periods, self.t_start = int(own["periods"]), float(own["t_start"])
+        self.spun_up = bool(own["spun_up"])
+        self._outside0, self._substeps0 = int(own["outside"]), int(own["substeps"])
+        with h5py.File(result_path, "r") as f:
+            if "stages/1/profile_before" in f:
+                self.stage_profile0 = f["stages/1/profile_before"][...]
+        if own.get("packed") is not None and self.flume is not None:
+            from .live_flow import LiveFlow
+            from .section_porosity import SectionPorosity
+            from .stone_porosity import StonePorosity
+
+            zone = next(z for z in self.o.flume.porous if z.name == self.c.porous_zone)
+            sd = self.flume.state_dict()
+            self.flume.release()
+            from ..flume.model import FlumeModel
+
+            self.flume = FlumeModel(self.flume_options())
+            self.flume.load_state_dict(sd)
+            s = self.stones.state()
+            self.porosity = StonePorosity(self.flume.grid, self.stones.n, float(s["radius"].max()),
+                                          smoothing=self.cc.smoothing * self.D)
+            self.porosity.update(self._flume_positions(s), s["radius"])
+            self.section = SectionPorosity(self.flume.porosity, zone, self.flume.grid, self.flume.options.viscosity,
+                                           own["packed"])
+            r = self.c.record_region
+            self.live = LiveFlow(self.flume.grid, (r[0] + self.c.x_toe, r[1] + self.c.x_toe, r[2], r[3]), self.c.x_toe)
+            self.live.start(self.flume.fields())
+            self.loop = FlumeStoneLoop(self.flume, self.stones, self.live, self.porosity, self.section, self.c.x_toe,
+                                       self.o.guards)
+            self.loop.substeps, self.loop.outside = self._substeps0, self._outside0
+
+    def release(self):
+        if self.live is not None:
+            self.live.release()
+            self.live = None
+        super().release()
+
+
+class FlumeStoneLoop:
+    """One flume step, then the stones over the same interval (the module docstring's loop).
+
+    flume: a FlumeModel; stones: a StoneModel; live: the :class:`LiveFlow` the stones read
+    (started on the flume's fields); porosity, section: the :class:`StonePorosity` and
+    :class:`SectionPorosity` that hand the stones' porous zone to the flume before each step
+    (None: the stones do not act on the water, a one-way coupling); x_shift: the flume x of the
+    stones' x = 0 [m]; guards: the case's ``[guards]`` (checks every ``check_every`` steps).
+    """
+
+    def __init__(self, flume, stones, live, porosity=None, section=None, x_shift: float = 0.0, guards=None):
+        self.flume, self.stones, self.live = flume, stones, live
+        self.porosity, self.section = porosity, section
+        self.shift = np.array([float(x_shift), 0.0])
+        self.guards = guards
+        self.substeps = 0
+        self.outside = 0    # the most stones seen outside the flow window at once
+        self.wall = dict(flume=0.0, stones=0.0, porosity=0.0)   # seconds spent in each part
+        stones.flow = live
+
+    def porous_fields(self) -> dict:
+        p = self.porosity
+        return self.section.fields(p.cell_fraction, p.x_face_fraction, p.z_face_fraction)
+
+    def step(self, dt: float | None = None, stones: bool = True):
+        """One flume step (``dt`` [s], default the flume's own); ``stones=False``: the stones
+        are held (not stepped; their porosity stands) and the flume runs alone."""
+        from ..dem.model import StoneError
+        from ..flume.model import FlumeError
+
+        f, m = self.flume, self.stones
+        clock = _time.perf_counter
+        w0 = clock()
+        try:
+            if self.porosity is not None and stones:
+                f.set_porous_fields(**self.porous_fields())
+            w1 = clock()
+            dt = f.dt if dt is None else float(dt)
+            f.step(dt)
+            if self.guards is not None and f.step_count % self.guards.check_every == 0:
+                f.check(self.guards)
+        except FlumeError as exc:
+            raise CouplingError(f"concurrent run, flume: {exc}") from exc
+        t0 = m.time
+        self.live.advance(f.fields(), t0, dt)
+        w2 = clock()
+        self.wall["porosity"] += w1 - w0
+        self.wall["flume"] += w2 - w1
+        if not stones:
+            return
+        n = max(math.ceil(dt / m.dt * (1 - 1e-12)), 1)
+        try:
+            m.advance(n, dt / n)
+        except StoneError as exc:
+            raise CouplingError(f"concurrent run, stones: {exc}") from exc
+        m.time = t0 + dt  # the stones' clock is the flume step's end (no drift from n additions)
+        self.substeps += n
+        s = m.state()
+        w3 = clock()
+        if self.porosity is not None:
+            self.porosity.update(s["pos"] + self.shift, s["radius"])
+        self.wall["stones"] += w3 - w2
+        self.wall["porosity"] += clock() - w3
+        b = self.live.bounds
+        out = int(np.count_nonzero((s["pos"][:, 0] < b[0]) | (s["pos"][:, 0] > b[1]) | (s["pos"][:, 1] < b[2])
+                                   | (s["pos"][:, 1] > b[3])))
+        self.outside = max(self.outside, out)
+
+    def advance(self, duration: float | None = None, steps: int | None = None, stones: bool = True):
+        """``duration`` [s] of flume time (the last step shortened to land on it) or ``steps`` steps."""
+        if (duration is None) == (steps is None):
+            raise ValueError("advance: give duration (s) or steps, not both")
+        if steps is not None:
+            for _ in range(int(steps)):
+                self.step(stones=stones)
+            return
+        t_end = self.flume.time + float(duration)
+        while self.flume.time < t_end - 1e-9:
+            self.step(min(self.flume.dt, t_end - self.flume.time), stones=stones)

@@ -1,0 +1,83 @@
+"""The two sides of the water-stone momentum exchange in the concurrent coupler, cell by cell.
+
+The concurrent coupler keeps the porous model's resistance in the water (CADMAS-SURF's
+Sakakiyama-Kajima or van Gent law on the rubble's local fraction, section_porosity.py) and
+Morison's forces on the stones (tisim.dem.forcing).  They are not one term, so their mismatch
+is measured here (docs/coupling.md) instead of being assumed away:
+
+    water, per cell (the flume's momentum equation, cadmas.md eq. 2, lambda du/dt = ... - R u,
+    times rho and the cell's volume; the x-faces' R u averaged to the cell, the z-faces' too):
+        F_w = -rho dx dz ( (R u)_left + (R u)_right ) / 2,   R = r1 + r2 |V|
+    stones whose centre is in the cell (the drag only: the porous model's counterpart of
+    Morison's inertia is the added mass in lambda, not R):
+        F_s = sum phi 1/2 rho C_D D |u - v| (u - v)
+
+Newton's third law asks F_w = -F_s in every cell; :func:`exchange` returns the totals, and
+``mismatch`` = |sum (F_w + F_s)| / |sum F_s| and the per-cell relative RMS
+sqrt(sum |F_w + F_s|^2 / sum |F_s|^2) over the cells where either is not zero.  R here is the
+resistance the stones add: the flume's less its static geometry's (the fixed lower mound).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..dem.forcing import submerged_fraction_numpy
+from ..flume.layout import F_R1, F_R2, F_U
+
+
+def porous_force(flume, rho: float):
+    """(F_x, F_z) [N per m width, nx x nz]: the force on each cell's water of the resistance the
+    stones add (the flume's R less its static geometry's)."""
+    X, Z = flume.X.to_numpy().astype(float), flume.Z.to_numpy().astype(float)
+    g = flume.grid
+    u, w = X[F_U], Z[F_U]
+    # |V| at the faces as the predictor takes it: the other component averaged from its 4 faces
+    wbar = np.zeros_like(u)
+    wc = 0.5 * (w[:, :-1] + w[:, 1:])                      # w at the cell centres [nx, nz]
+    wbar[1:-1] = 0.5 * (wc[:-1] + wc[1:])
+    ubar = np.zeros_like(w)
+    uc = 0.5 * (u[:-1] + u[1:])                            # u at the cell centres [nx, nz]
+    ubar[:, 1:-1] = 0.5 * (uc[:, :-1] + uc[:, 1:])
+    s = flume.porosity  # the static geometry's resistance (the fixed mound) is not the stones'
+    rx = ((X[F_R1] - s.r1x) + (X[F_R2] - s.r2x) * np.hypot(u, wbar)) * u
+    rz = ((Z[F_R1] - s.r1z) + (Z[F_R2] - s.r2z) * np.hypot(ubar, w)) * w
+    area = g.dx * g.dz
+    return -rho * area * 0.5 * (rx[:-1] + rx[1:]), -rho * area * 0.5 * (rz[:, :-1] + rz[:, 1:])
+
+
+def stone_drag(state, live, grid, x_shift: float, rho: float, drag_coefficient: float):
+    """(F_x, F_z) [N/m, nx x nz]: Morison's drag on the stones, summed over the cells holding
+    their centres, with the flow the stones read now (``live.sample_now``) and the submerged
+    fraction under the window's water level."""
+    pos, vel, r = state["pos"], state["vel"], state["radius"]
+    u, w = live.sample_now(pos[:, 0], pos[:, 1])
+    eta_cols = live.now[3]
+    eta = np.interp(pos[:, 0], live.x, eta_cols)
+    phi = submerged_fraction_numpy(pos[:, 1], r, eta)
+    rel = np.stack([u, w], axis=1) - vel
+    f = 0.5 * rho * drag_coefficient * (2.0 * r)[:, None] * np.hypot(*rel.T)[:, None] * rel * phi[:, None]
+    i = np.floor((pos[:, 0] + x_shift - grid.x0) / grid.dx).astype(int)
+    k = np.floor((pos[:, 1] - grid.z0) / grid.dz).astype(int)
+    ok = (i >= 0) & (i < grid.nx) & (k >= 0) & (k < grid.nz)
+    Fx, Fz = np.zeros((grid.nx, grid.nz)), np.zeros((grid.nx, grid.nz))
+    np.add.at(Fx, (i[ok], k[ok]), f[ok, 0])
+    np.add.at(Fz, (i[ok], k[ok]), f[ok, 1])
+    return Fx, Fz
+
+
+def exchange(flume, stones, live, x_shift: float) -> dict:
+    """Both sides of the exchange now (see the module docstring): totals [N/m] over the flume,
+    the relative mismatch of the totals and the per-cell relative RMS (over the cells where
+    either side is not zero)."""
+    fo = stones.options.forces
+    wx, wz = porous_force(flume, flume.options.density)
+    sx, sz = stone_drag(stones.state(), live, flume.grid, x_shift, fo.water_density, fo.drag_coefficient)
+    held = (sx != 0.0) | (sz != 0.0) | (wx != 0.0) | (wz != 0.0)
+    total_w = np.array([wx.sum(), wz.sum()])
+    total_s = np.array([sx.sum(), sz.sum()])
+    dx, dz = (wx + sx)[held], (wz + sz)[held]
+    norm_s = float(np.sqrt(np.sum(sx ** 2 + sz ** 2)))
+    return dict(water_x=float(total_w[0]), water_z=float(total_w[1]), stones_x=float(total_s[0]),
+                stones_z=float(total_s[1]), cells=int(held.sum()),
+                mismatch=float(np.hypot(*(total_w + total_s)) / max(np.hypot(*total_s), 1e-300)),
+                cell_rms=float(np.sqrt(np.sum(dx ** 2 + dz ** 2)) / max(norm_s, 1e-300)))
