@@ -10,7 +10,9 @@ and the whole run keeps to ``--budget`` seconds (default 420), skipping what no 
 * ``info``: the arch Taichi started on and the device name;
 * quick cases against the CPU float32 figures in ``benchmarks/results/gpu_check_reference.json``:
   still tank (largest speed), dam break quick (surge front and wall height at the end), column
-  collapse quick (runout; chaotic, so compared within the seed spread), the packed pile at rest;
+  collapse quick (runout; chaotic, so compared within the seed spread), the packed pile at rest,
+  the stones' porosity on the flume grid, a porous block sinking into the still tank (moving
+  porosity), a stone in the flume's current (the concurrent coupler's loop);
 * throughput at GPU sizes: stones N = 1e5 and 1e6 (particle-steps/s, the LAMMPS pile), the flume
   1600 x 448 and 3200 x 896 (cell-updates/s and pressure iterations per step), the paper case's
   seconds per flume period (from rest) and per DEM wave (the packed section under a linear wave).
@@ -45,7 +47,11 @@ TOLERANCE = {"still_tank.max_speed": ("abs", 1e-4), "dam_break.front": ("rel", 0
              # area differs by 1.8e-9, its square by 5.6e-7, the covers not at all (2026-12-20); a
              # CUDA device's fast float32 functions are not llvmpipe's, hence the room
              "stone_porosity.area": ("rel", 1e-6), "stone_porosity.area_sq": ("rel", 1e-5),
-             "stone_porosity.x_cover": ("rel", 1e-6), "stone_porosity.z_cover": ("rel", 1e-6)}
+             "stone_porosity.x_cover": ("rel", 1e-6), "stone_porosity.z_cover": ("rel", 1e-6),
+             # float32: the heights sum 40 cells of F (1e-7 each); the solve stops at float32's 2e-6
+             # relative residual, which leaves full cells 1.2e-4 (CPU) and 1.5e-4 (llvmpipe) short of 1
+             "moving_porosity.mean_height": ("abs", 2e-5), "moving_porosity.worst_full": ("abs", 1e-4),
+             "concurrent_current.vx": ("abs", 2e-4), "concurrent_current.vz": ("rel", 2e-4)}
 
 
 # ------------------------------------------------------------------ the checks (run in a child)
@@ -201,6 +207,35 @@ def check_stone_porosity(a):
                 z_cover=float(sp.z_face_fraction.sum()), discs=float((np.pi * rad ** 2).sum()))
 
 
+def check_moving_porosity(a):
+    """The still tank without its block, a block of solid fraction 0.5 lowered into it at 0.2 m/s
+    (tests/test_moving_porosity.py): the mean column height (2.03 m: the displaced volume), the
+    largest 1 - F under the surface, the volume balance less the VOF's counted cut."""
+    import tisim
+
+    tisim.init(arch=a.arch, precision=a.precision)
+    from tisim.case import load_case
+    from tisim.flume.model import FlumeModel
+    from tisim.flume.moving_porosity import sink_block
+
+    r = sink_block(FlumeModel(load_case("still_tank", overrides={"flume": {"porous": []}}).options.flume))
+    return dict(mean_height=r["mean_height"], worst_full=r["worst_full"], balance=r["balance"], steps=r["steps"])
+
+
+def check_concurrent_current(a):
+    """One stone (D = 0.2 m) in the flume's steady 0.5 m/s current, stepped inside the flume's
+    steps on its flow (tisim.coupling.scenarios.stone_in_current): its velocity after 1 s and the
+    error against u + (0, -w_t) over w_t (1 s, not the test's 3 s: one stone's ~30,000 steps are
+    launches, 154 s on llvmpipe for 3 s of a 0.1 m stone)."""
+    import tisim
+
+    tisim.init(arch=a.arch, precision=a.precision)
+    from tisim.coupling.scenarios import stone_in_current
+
+    r = stone_in_current(D=0.2, duration=1.0)
+    return dict(vx=r["vx"], vz=r["vz"], error=r["error"], substeps=r["substeps"])
+
+
 def check_stones(a, n):
     from tisim.bench import _grid, dem_throughput
 
@@ -278,6 +313,8 @@ CHECKS = {
     "wave_maker": (check_wave_maker, 200),
     "packing": (check_packing, 300),
     "stone_porosity": (check_stone_porosity, 120),
+    "moving_porosity": (check_moving_porosity, 120),
+    "concurrent_current": (check_concurrent_current, 120),
     "stones_1e5": (lambda a: check_stones(a, 20000 if a.dry else 100000), 150),
     "stones_1e6": (lambda a: check_stones(a, 50000 if a.dry else 1000000), 200),
     "flume_1600x448": (lambda a: check_flume(a, 2 if a.dry else 4), 150),

@@ -8,7 +8,7 @@
 Between calls the state is readable: ``c.stones.state()``, ``c.flume.fields()``, ``c.live.now``
 (the flume's u, w, F, eta over the section), ``c.flume.time``.  ``sim.run()`` then runs the
 phases left and finishes (figures).  Run:  python demos/revetment_concurrent.py [--short]
-(--short: a narrower section (x <= 18 m), the coarse flume of `--quick`, a 2-period spin-up and
+(--short: a narrower section (x <= 18 m), the coarse flume of `--quick`, a 1-period spin-up and
 a few calls of a quarter period.)
 """
 import sys
@@ -30,7 +30,7 @@ def main(short: bool = False, out: str = "runs/demo_concurrent") -> dict:
                                 "walls": [{"points": [[-60.0, -14.5], [-14.2, -14.5], [-5.0, -7.6],
                                                       [18.0, -7.6], [18.0, 18.0]]}],
                                 "settle": {"max_time": 8.0, "trim_passes": 1}},
-                     "coupling": {"concurrent": {"spin_up_periods": 2, "periods": 1}}}
+                     "coupling": {"concurrent": {"spin_up_periods": 1, "periods": 1}}}
     case = load_case("revetment_concurrent", quick=short, overrides=overrides)
     sim = Simulation(Scene(case).build(), out, overwrite=True)   # a demo may be run again into its folder
     sim.start()

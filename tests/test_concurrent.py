@@ -1,29 +1,6 @@
 """The concurrent coupler (issue 14): the flume and the stones in one loop."""
-import math
-
 import numpy as np
 import pytest
-
-from tisim.flume.model import FlumeModel
-from tisim.flume.options import FlumeOptions
-from tisim.options import parse
-
-G = 9.81
-
-
-def current_flume(U=0.5):
-    """A 40 m flume 10 m deep with a uniform current U [m/s]: let in at the left and taken out
-    at the right over the whole depth (both ends "inflow" at U), the water moving at U from the
-    start (started from rest, the ends' surge would slosh on undamped)."""
-    from tisim.flume.layout import F_U
-
-    f = FlumeModel(parse(FlumeOptions, dict(x=[0.0, 40.0], z=[-10.0, 1.0], dx=0.5, dz=0.25, density=1000.0,
-                                            left="inflow", right="inflow", inflow_velocity=U, inflow_top=0.0,
-                                            water={"level": 0.0})))
-    X = f.X.to_numpy()
-    X[F_U] = np.where(f.grid.zc()[None, :] < 0.0, U, 0.0)
-    f.X.from_numpy(X)
-    return f
 
 
 def test_a_stone_in_a_steady_current_in_the_flume_reaches_the_morison_terminal_velocity(record_property):
@@ -34,35 +11,17 @@ def test_a_stone_in_a_steady_current_in_the_flume_reaches_the_morison_terminal_v
     is the flume's own velocity at the stone, read as the stone kernel reads it.  The issue asks
     2 % of w_t; measured 1.3e-5 (the approach w_t tanh(g' t / w_t) is not quite over at 3 s, as
     in the stones-alone test), so the bound is 1e-4."""
-    from helpers import stones
-    from tisim.coupling.concurrent import FlumeStoneLoop
-    from tisim.coupling.live_flow import LiveFlow
+    from tisim.coupling.scenarios import stone_in_current
 
-    U, D, s, cd = 0.5, 0.1, 2.65, 1.0
-    f = current_flume(U)
-    while f.time < 5.0:
-        f.step()
-    live = LiveFlow(f.grid, (0.0, 40.0, -10.0, 1.0))
-    live.start(f.fields())
-    m = stones([[10.0, -1.0]], 0.5 * D, domain={"x": [0.0, 40.0], "z": [-10.0, 5.0]},
-               fill={"region": [[9.0, -2.0], [11.0, -2.0], [11.0, 0.0], [9.0, 0.0]]},
-               forces={"buoyancy": "swl", "morison": True, "inertia_coefficient": 1.2, "drag_coefficient": cd,
-                       "water_density": 1000.0, "swl": 0.0}, flow={"kind": "still"})
-    loop = FlumeStoneLoop(f, m, live)
-    loop.advance(duration=3.0)
-    st = m.state()
-    x, z = st["pos"][0]
-    u, w = live.sample_now(x, z)
-    wt = math.sqrt((s - 1) * G * math.pi * D / (2 * cd))
-    want = np.array([u, w - wt])
-    err = float(np.hypot(*(st["vel"][0] - want)) / wt)
-    record_property("stone velocity (m/s)", f"{st['vel'][0].round(4).tolist()}")
-    record_property("expected u + (0, -w_t) (m/s)", f"{want.round(4).tolist()}")
-    record_property("error / w_t", f"{err:.1e}")
-    assert abs(u - U) < 0.05 * U, f"the flume's current at the stone is {u:.3f} m/s, not the {U} m/s let in"
-    assert err < 1e-4, (f"a stone in a steady current must move at the water's velocity plus the terminal "
-                        f"sinking speed: {st['vel'][0]} m/s against {want} m/s ({100 * err:.2f} % of w_t)")
-    assert loop.substeps >= 3.0 / m.dt, "the stones are sub-stepped at their own step inside the flume's"
+    r = stone_in_current(U=0.5, D=0.1, s=2.65, cd=1.0, duration=3.0)
+    record_property("stone velocity (m/s)", f"{r['vx']:.4f}, {r['vz']:.4f}")
+    record_property("expected u + (0, -w_t) (m/s)", f"{r['u']:.4f}, {r['w'] - r['w_t']:.4f}")
+    record_property("error / w_t", f"{r['error']:.1e}")
+    assert abs(r["u"] - 0.5) < 1e-3, f"the flume's current at the stone is {r['u']:.4f} m/s, not the 0.5 m/s let in"
+    assert r["error"] < 1e-4, (f"a stone in a steady current must move at the water's velocity plus the terminal "
+                               f"sinking speed: ({r['vx']:.4f}, {r['vz']:.4f}) m/s against ({r['u']:.4f}, "
+                               f"{r['w'] - r['w_t']:.4f}) m/s ({100 * r['error']:.3f} % of w_t)")
+    assert r["substeps"] >= 3.0 / r["dt_stones"] * (1 - 1e-9), "the stones are sub-stepped at their own step"
 
 
 SHORT = {"coupling": {"concurrent": {"spin_up_periods": 3, "periods": 1}}}

@@ -60,6 +60,53 @@ def face_fields(gv, gx, gz, cm, r1x, r2x, r1z, r2z):
     return out[0], out[1]
 
 
+def rectangle_porosity(grid, centre, size, solid: float) -> dict:
+    """Porous fields of an axis-aligned rectangle of solid fraction ``solid`` (0..1) centred at
+    ``centre`` = (x, z) [m] with ``size`` = (width, height) [m], in water elsewhere: the exact
+    area fraction on every cell and the length fraction on every face, no resistance, C_M 0.
+    The keyword arguments of ``FlumeModel.set_porous_fields`` (a moving porous body for tests
+    and demonstrations)."""
+    def overlap(a0, a1, b0, b1):
+        return np.clip(np.minimum(a1, b1) - np.maximum(a0, b0), 0.0, None)
+
+    xf, zf = grid.xf(), grid.zf()
+    (xc, zc), (w, h) = centre, size
+    ox = overlap(xf[:-1], xf[1:], xc - w / 2, xc + w / 2) / grid.dx    # per column
+    oz = overlap(zf[:-1], zf[1:], zc - h / 2, zc + h / 2) / grid.dz    # per row
+    inx = ((xf >= xc - w / 2) & (xf <= xc + w / 2)).astype(float)      # x-faces inside in x
+    inz = ((zf >= zc - h / 2) & (zf <= zc + h / 2)).astype(float)
+    gv = 1.0 - solid * ox[:, None] * oz[None, :]
+    gx = 1.0 - solid * inx[:, None] * oz[None, :]
+    gz = 1.0 - solid * ox[:, None] * inz[None, :]
+    zx, zz = np.zeros_like(gx), np.zeros_like(gz)
+    return dict(gv=gv, gx=gx, gz=gz, cm=np.zeros_like(gv), r1x=zx, r2x=zx, r1z=zz, r2z=zz)
+
+
+def sink_block(flume, size=(1.0, 0.6), solid=0.5, x=5.0, z_start=2.6, z_end=1.0, speed=0.2, rest=2.0) -> dict:
+    """Lower a rectangle of solid fraction ``solid`` at ``speed`` [m/s] from z_start to z_end
+    [m] in ``flume`` (every step given its new porosity), then ``rest`` [s] more.  Returns the
+    volume change (relative, the VOF cut included), the balance less the counted cut, the
+    largest 1 - F seen in cells under z = 1.75 m and the mean column height [m] (the still tank's
+    test, tests/test_moving_porosity.py, and benchmarks/gpu_check.py's)."""
+    flume.set_porous_fields(**rectangle_porosity(flume.grid, (x, z_start), size, solid))
+    flume.step(1e-3)  # the block above the water: no water moves
+    v0, d0 = flume.volume(), flume.diagnostics()
+    worst_full = 0.0
+    deep = flume.grid.zc() < 1.75
+    while flume.time < (z_start - z_end) / speed + rest:
+        dt = flume.dt
+        zc = max(z_start - speed * (flume.time + dt), z_end)
+        flume.set_porous_fields(**rectangle_porosity(flume.grid, (x, zc), size, solid))
+        flume.step(dt)
+        worst_full = max(worst_full, float(np.abs(1.0 - flume.fields()["F"][:, deep]).max()))
+    d = flume.diagnostics()
+    cut = (d["cut_gain"] - d0["cut_gain"]) - (d["cut_loss"] - d0["cut_loss"])
+    f = flume.fields()
+    return dict(change=(flume.volume() - v0) / v0, balance=(flume.volume() - v0 - cut) / v0, worst_full=worst_full,
+                mean_height=float(flume.grid.z0 + f["F"].sum(axis=1).mean() * flume.grid.dz),
+                max_speed=float(d["max_speed"]), steps=flume.step_count)
+
+
 @ti.kernel
 def apply_faces(X: ND, Z: ND, Px: ND, Pz: ND, serial: ti.template(), dims: ti.template()):
     """The pending faces' channels into the flume's X and Z (the step's porosity gamma^{n+1})."""

@@ -1,0 +1,62 @@
+"""Small coupled set-ups with closed-form answers, shared by the tests and benchmarks/gpu_check.py."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..options import parse
+
+G = 9.81
+
+
+def current_flume(U: float = 0.5):
+    """A 40 m flume 10 m deep (0.5 m x 0.25 m cells) with a uniform current U [m/s]: let in at
+    the left and taken out at the right over the whole depth (both ends "inflow" at U), the
+    water moving at U from the start (started from rest, the ends' surge sloshes on undamped)."""
+    from ..flume.layout import F_U
+    from ..flume.model import FlumeModel
+    from ..flume.options import FlumeOptions
+
+    f = FlumeModel(parse(FlumeOptions, dict(x=[0.0, 40.0], z=[-10.0, 1.0], dx=0.5, dz=0.25, density=1000.0,
+                                            left="inflow", right="inflow", inflow_velocity=U, inflow_top=0.0,
+                                            water={"level": 0.0})))
+    X = f.X.to_numpy()
+    X[F_U] = np.where(f.grid.zc()[None, :] < 0.0, U, 0.0)
+    f.X.from_numpy(X)
+    return f
+
+
+def stone_in_current(U: float = 0.5, D: float = 0.1, s: float = 2.65, cd: float = 1.0, duration: float = 3.0) -> dict:
+    """A stone of diameter D [m] and relative density s released at rest 1 m under the surface of
+    :func:`current_flume`'s current after 5 s, stepped inside the flume's steps on the flow the
+    flume computes (:class:`~tisim.coupling.live_flow.LiveFlow`, one-way) for ``duration`` [s].
+    Returns its velocity, the flume's velocity at it (as the stone kernel reads it), the
+    terminal sinking speed w_t = sqrt((s - 1) g pi D / (2 C_D)) and the error
+    |v - (u + (0, -w_t))| / w_t, and the sub-steps taken."""
+    from ..dem.model import StoneModel
+    from ..dem.options import StoneOptions
+    from .concurrent import FlumeStoneLoop
+    from .live_flow import LiveFlow
+
+    f = current_flume(U)
+    while f.time < 5.0:
+        f.step()
+    live = LiveFlow(f.grid, (0.0, 40.0, -10.0, 1.0))
+    live.start(f.fields())
+    o = parse(StoneOptions, dict(diameter=D, density=1000.0 * s, domain={"x": [0.0, 40.0], "z": [-10.0, 5.0]},
+                                 fill={"region": [[9.0, -2.0], [11.0, -2.0], [11.0, 0.0], [9.0, 0.0]]},
+                                 forces={"buoyancy": "swl", "morison": True, "inertia_coefficient": 1.2,
+                                         "drag_coefficient": cd, "water_density": 1000.0, "swl": 0.0},
+                                 flow={"kind": "still"}))
+    m = StoneModel(o)
+    m.set_stones([[10.0, -1.0]], 0.5 * D)
+    loop = FlumeStoneLoop(f, m, live)
+    loop.advance(duration=duration)
+    st = m.state()
+    u, w = live.sample_now(*st["pos"][0])
+    wt = math.sqrt((s - 1) * G * math.pi * D / (2 * cd))
+    want = np.array([float(u), float(w) - wt])
+    v = st["vel"][0]
+    return dict(vx=float(v[0]), vz=float(v[1]), u=float(u), w=float(w), w_t=wt,
+                error=float(np.hypot(*(v - want)) / wt), substeps=loop.substeps, dt_stones=m.dt)
