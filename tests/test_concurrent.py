@@ -58,17 +58,19 @@ def test_the_concurrent_loop_keeps_the_water_and_every_stone(run):
 
 
 def test_the_concurrent_result_has_the_staggered_layout(run):
-    """One stage: a row per period, the stone states four times a period, the profiles before and
-    after, and the figures of the staggered case drawn from them."""
+    """One stage: a row per period, the stone states four times a period with the flume's water
+    over the section at the same times, the profiles before and after, and the figures of the
+    staggered case drawn from them (Fig. 5 from the run's own water)."""
     import h5py
 
     with h5py.File(run["out"] / "result.h5", "r") as f:
         g = f["stages/1"]
         assert g["waves/x_e"].shape == (1,) and g["states/pos"].shape[0] == 4
+        assert g["water/u"].shape == (4, g["water_x"].size, g["water_z"].size), "the flume's water with each state"
         assert g["profile_before"].shape == g["profile_after"].shape == f["section/x"].shape
         assert g.attrs["mode"] == "concurrent" and g.attrs["spin_up_periods"] == 3
         assert 0.75 < g.attrs["packed_fraction_cells"] < 0.95, "the packed discs' solid fraction"
-    for name in ("profiles.png", "x_e.png"):
+    for name in ("profiles.png", "x_e.png", "fig5_stage1.png", "evolution.gif"):
         assert (run["out"] / name).stat().st_size > 5000, name
 
 

@@ -190,7 +190,7 @@ class ConcurrentCoupler(StaggeredCoupler):
         if self.flume is None:
             self.start_flume()
         T, q = self.period, self.c.waves.states_per_wave
-        states, exchanges = [], []
+        states, exchanges, waters = [], [], []
         flume_t0 = self.flume.time
         for j in range(q):
             self._poll_stop(f"in the concurrent run's period {self.periods + 1}")
@@ -200,6 +200,7 @@ class ConcurrentCoupler(StaggeredCoupler):
             except StoneError as exc:
                 raise CouplingError(f"concurrent run, period {self.periods + 1}: {exc}") from exc
             states.append(self.stones.state())
+            waters.append(tuple(np.array(a) for a in self.live.now))
             exchanges.append(exchange(self.flume, self.stones, self.live, self.c.x_toe))
         self.periods += 1
         self.wave = self.periods
@@ -226,6 +227,7 @@ class ConcurrentCoupler(StaggeredCoupler):
                  f"{row['eroded']:.2f} m2, deposited {row['deposited']:.2f} m2, moved > D {row['moved']}, volume error "
                  f"{row['volume_error']:.1e}, {wall:.1f} s")
         self._write_wave(row, states)
+        self._write_water(waters)
         if self.periods >= self.cc.periods:
             self._write_end(prof)
         return row
@@ -246,9 +248,34 @@ class ConcurrentCoupler(StaggeredCoupler):
             del w.f[g]
         w.write_array(f"{g}/profile_before", self.stage_profile0, units="m", dims=("section_x",),
                       long_name="section profile before the run")
+        w.coordinate(f"{g}/water_x", self.live.x, "m", "water_x", "section x of the flume window's cell centres")
+        w.coordinate(f"{g}/water_z", self.live.z, "m", "water_z", "z of the flume window's cell centres")
         w.set_attrs(g, mode="concurrent", packed_fraction_cells=self.section.packed[0],
                     packed_fraction_x_faces=self.section.packed[1], packed_fraction_z_faces=self.section.packed[2],
                     record_phase0_stone_time=self.t_start)
+
+    def _write_water(self, waters):
+        """The flume's water over the window at the states' times (the Fig. 5 panels and the
+        animation's water), float32."""
+        if self.writer is None:
+            return
+        q = len(waters)
+        for j, (u, w, F, eta) in enumerate(waters):
+            self.writer.append("stages/1/water", (self.periods - 1) + (j + 1) / q,
+                               units={"u": "m/s", "w": "m/s", "F": "1", "eta": "m"},
+                               dims={"u": ("water_x", "water_z"), "w": ("water_x", "water_z"),
+                                     "F": ("water_x", "water_z"), "eta": ("water_x",)},
+                               time_units="1", time_long_name="wave periods since the coupled run began",
+                               u=u.astype(np.float32), w=w.astype(np.float32), F=F.astype(np.float32),
+                               eta=eta.astype(np.float32))
+
+    def truncate_results(self, writer):
+        """As the staggered coupler's, and the water rows."""
+        super().truncate_results(writer)
+        g = writer.f.get("stages/1/water")
+        if g is not None:
+            self._truncate(g, self.periods * self.c.waves.states_per_wave)
+            writer.f.flush()
 
     def _write_end(self, prof):
         s = self.stones.state()

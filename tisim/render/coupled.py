@@ -2,9 +2,11 @@
 
     fig5_stage<k>.png   quarter periods of the stage's first DEM wave: the record's velocity
                         vectors over the structure (left), the stones near SWL (right), t/T
+                        (a concurrent run: its first period, with the flume's own water)
     profiles.png        the profile after each stage over the initial one (Figs. 6-8)
     x_e.png             x_e/D against t/T for each stage (Figs. 6-8, lower panels)
     evolution.gif       the whole section after every quarter period, across waves and stages
+                        (a concurrent run: with the flume's water at each of them)
 
 x is measured from the toe of the upper rubble, z from SWL, in metres (the paper's axes).
 """
@@ -72,7 +74,7 @@ def render_coupled(source, out) -> Path:
             return render_coupled(f, out)
     f = source
     for k in _stages(f):
-        if _states(f, k) is not None and "record" in f[f"stages/{k}"]:
+        if _states(f, k) is not None and ("record" in f[f"stages/{k}"] or "water" in f[f"stages/{k}"]):
             fig5(f, k, out / f"fig5_stage{k}.png")
     profiles_plot(f, out / "profiles.png")
     x_e_plot(f, out / "x_e.png")
@@ -80,24 +82,38 @@ def render_coupled(source, out) -> Path:
     return out
 
 
+def _water_at(g, st):
+    """water(j, phase) -> (x, z, u, w, F, eta) for the states' row j: the staggered record's
+    sample at the phase, or the concurrent run's own water stored with row j."""
+    if "record" in g:
+        rec = g["record"]
+        rx, rz, u, w, F, eta = (rec[n][...] for n in ("x", "z", "u", "w", "F", "eta"))
+
+        def at(j, phase):
+            jr = int(round(phase * u.shape[0])) % u.shape[0]
+            return rx, rz, u[jr], w[jr], F[jr], eta[jr]
+        return at
+    wat, wx, wz = g["water"], g["water_x"][...], g["water_z"][...]
+    return lambda j, phase: (wx, wz, wat["u"][j], wat["w"][j], wat["F"][j], wat["eta"][j])
+
+
 def fig5(f, k, path, zoom=(2.0, 16.0, -4.0, 4.0), view=(-16.0, 27.0, -15.0, 6.0)):
     """Fig. 5: the four quarter periods of stage k's first DEM wave."""
     sec = f["section"]
     radius, walls = sec["radius"][...], sec["walls"][...]
     g = f[f"stages/{k}"]
-    rec = g["record"]
-    rx, rz, u, w, F, eta = (rec[n][...] for n in ("x", "z", "u", "w", "F", "eta"))
     st = g["states"]
     wave = st["wave"][...]
     rows = np.nonzero(wave == wave.min())[0]   # the stage's first wave: where the stones move
+    water = _water_at(g, st)
     fig = _fig(12.8, 2.6 * len(rows) + 0.4)
     for r, j in enumerate(rows):
         phase = float(st["time"][j]) % 1.0
         phase = 1.0 if phase < 1e-9 else phase
-        jr = int(round(phase * u.shape[0])) % u.shape[0]
+        rx, rz, uj, wj, Fj, etaj = water(j, phase)
         pos, vel = st["pos"][j], st["vel"][j]
         a1 = fig.add_subplot(len(rows), 2, 2 * r + 1)
-        q = _water(a1, rx, rz, u[jr], w[jr], F[jr], eta[jr], view[2])
+        q = _water(a1, rx, rz, uj, wj, Fj, etaj, view[2])
         a1.add_collection(PatchCollection([Circle(p, q) for p, q in zip(pos, radius)], color="0.55", lw=0))
         if r == 0:
             a1.quiverkey(q, 0.88, 1.06, 5.0, "5 m/s", labelpos="E", fontproperties={"size": 8})
@@ -110,7 +126,7 @@ def fig5(f, k, path, zoom=(2.0, 16.0, -4.0, 4.0), view=(-16.0, 27.0, -15.0, 6.0)
         a2 = fig.add_subplot(len(rows), 2, 2 * r + 2)
         speed = np.hypot(*vel.T)
         pc = _discs(a2, pos, radius, speed, cmap="magma_r", clim=(0.0, 1.0))
-        a2.fill_between(rx, zoom[2], eta[jr], color="#cfe3f3", lw=0, zorder=0)
+        a2.fill_between(rx, zoom[2], etaj, color="#cfe3f3", lw=0, zorder=0)
         a2.plot(f["section/x"][...], f["section/initial_profile"][...], "k--", lw=0.8)
         a2.set_xlim(zoom[0], zoom[1])
         a2.set_ylim(zoom[2], zoom[3])
@@ -119,7 +135,8 @@ def fig5(f, k, path, zoom=(2.0, 16.0, -4.0, 4.0), view=(-16.0, 27.0, -15.0, 6.0)
             a1.set_xlabel("x from the toe (m)")
             a2.set_xlabel("x from the toe (m)")
         if r == 0:
-            a1.set_title(f"stage {k}, DEM wave {int(wave.min())}: the record's velocity", fontsize=9)
+            what = "the record's velocity" if "record" in g else "the flume's velocity (concurrent)"
+            a1.set_title(f"stage {k}, {'DEM wave' if 'record' in g else 'period'} {int(wave.min())}: {what}", fontsize=9)
             a2.set_title("stones near SWL (colour: speed, m/s; dashed: initial profile)", fontsize=9)
             fig.colorbar(pc, ax=a2, shrink=0.8, label="speed (m/s)")
     fig.tight_layout()
@@ -202,10 +219,15 @@ def evolution(f, path, view=(-16.0, 27.0, -10.0, 6.0), width_px: int = 860):
         st = _states(f, k)
         if st is None:
             continue
+        g = f[f"stages/{k}"]
+        water = _water_at(g, st) if "water" in g else None
         for j in range(st["pos"].shape[0]):
             pos = st["pos"][j]
             fig = _fig(width_px / 100, width_px / 100 * 0.42)
             ax = fig.add_subplot(1, 1, 1)
+            if water is not None and j < g["water/u"].shape[0]:   # the concurrent run's water with its stones
+                wx, wz, uj, wj, Fj, etaj = water(j, 0.0)
+                _water(ax, wx, wz, uj, wj, Fj, etaj, view[2])
             disp = np.hypot(*(pos - pos0).T) / D
             _discs(ax, pos, radius, np.minimum(disp, 3.0), cmap="viridis", clim=(0.0, 3.0))
             ax.plot(x, p0, "k--", lw=0.8)
