@@ -22,6 +22,13 @@ def test_a_stone_in_a_steady_current_in_the_flume_reaches_the_morison_terminal_v
                                f"sinking speed: ({r['vx']:.4f}, {r['vz']:.4f}) m/s against ({r['u']:.4f}, "
                                f"{r['w'] - r['w_t']:.4f}) m/s ({100 * r['error']:.3f} % of w_t)")
     assert r["substeps"] >= 3.0 / r["dt_stones"] * (1 - 1e-9), "the stones are sub-stepped at their own step"
+    # at the terminal velocity the water's force (exchange.stone_fluid_forces, the peak-force
+    # diagnostic's) holds the buoyant weight: straight up, (rho_s - rho) g pi D^2 / 4
+    fw = r["buoyant_weight"]
+    record_property("water's force on the stone / buoyant weight", f"{r['force_x'] / fw:.1e}, {r['force_z'] / fw:.6f}")
+    assert abs(r["force_x"]) < 1e-4 * fw and abs(r["force_z"] / fw - 1.0) < 1e-4, (  # measured 1.3e-5, 5e-7
+        f"the water's force on a stone at its terminal velocity must equal its buoyant weight {fw:.3f} N/m, "
+        f"upward: got ({r['force_x']:.4f}, {r['force_z']:.4f}) N/m")
 
 
 SHORT = {"coupling": {"concurrent": {"spin_up_periods": 3, "periods": 1}}}
@@ -70,6 +77,7 @@ def test_the_concurrent_result_has_the_staggered_layout(run):
         assert g["profile_before"].shape == g["profile_after"].shape == f["section/x"].shape
         assert g.attrs["mode"] == "concurrent" and g.attrs["spin_up_periods"] == 3
         assert 0.75 < g.attrs["packed_fraction_cells"] < 0.95, "the packed discs' solid fraction"
+        assert g["waves/force_samples"][0] == 100 and g["waves/peak_force_swl"][0] > 0.0, "the peak force at SWL"
     for name in ("profiles.png", "x_e.png", "fig5_stage1.png", "evolution.gif"):
         assert (run["out"] / name).stat().st_size > 5000, name
 

@@ -38,7 +38,7 @@ import time as _time
 import h5py
 import numpy as np
 
-from .coupler import CouplingError, StaggeredCoupler
+from .coupler import FORCE_SAMPLES, CouplingError, StaggeredCoupler
 from .exchange import exchange
 from .section import change_areas, moved_more_than
 
@@ -192,6 +192,16 @@ class ConcurrentCoupler(StaggeredCoupler):
         T, q = self.period, self.c.waves.states_per_wave
         states, exchanges, waters = [], [], []
         flume_t0 = self.flume.time
+        # the peak force near SWL after the first flume step past each T / FORCE_SAMPLES (the
+        # staggered coupler's sampling; the flume's steps are not shortened for it)
+        marks = iter(flume_t0 + (k + 1) * T / FORCE_SAMPLES for k in range(FORCE_SAMPLES))
+        mark = [next(marks)]
+
+        def sample(loop):
+            while mark[0] is not None and loop.flume.time >= mark[0] - 1e-9:
+                self.peak.sample(loop.stones)
+                mark[0] = next(marks, None)
+        self.loop.on_step = sample
         for j in range(q):
             self._poll_stop(f"in the concurrent run's period {self.periods + 1}")
             self.advance(duration=flume_t0 + (j + 1) * T / q - self.flume.time)
@@ -202,6 +212,7 @@ class ConcurrentCoupler(StaggeredCoupler):
             states.append(self.stones.state())
             waters.append(tuple(np.array(a) for a in self.live.now))
             exchanges.append(exchange(self.flume, self.stones, self.live, self.c.x_toe))
+        self.loop.on_step = None
         self.periods += 1
         self.wave = self.periods
         d = self.flume.check(self.o.guards)
@@ -214,7 +225,7 @@ class ConcurrentCoupler(StaggeredCoupler):
                    moved_in_stage=moved_more_than(self.stage_pos0, s["pos"], self.D),
                    max_speed=float(np.hypot(*s["vel"].T).max()), outside_record=self.outside,
                    volume_error=float(d["volume_error"]), flume_steps=int(self.flume.step_count),
-                   steps=int(self.substeps), dt=float(self.stones.dt), wall_s=wall,
+                   steps=int(self.substeps), dt=float(self.stones.dt), wall_s=wall, **self.peak.take(),
                    # the porous resistance on the water against Morison's drag on the stones (exchange.py),
                    # at the period's quarter points: the median of each
                    exchange_mismatch=float(np.median([e["mismatch"] for e in exchanges])),
@@ -366,6 +377,7 @@ class FlumeStoneLoop:
         self.substeps = 0
         self.outside = 0    # the most stones seen outside the flow window at once
         self.wall = dict(flume=0.0, stones=0.0, porosity=0.0)   # seconds spent in each part
+        self.on_step = None  # called with the loop after each step where the stones moved
         stones.flow = live
 
     def porous_fields(self) -> dict:
@@ -411,6 +423,8 @@ class FlumeStoneLoop:
             self.porosity.update(s["pos"] + self.shift, s["radius"])
         self.wall["stones"] += w3 - w2
         self.wall["porosity"] += clock() - w3
+        if self.on_step is not None:
+            self.on_step(self)
         b = self.live.bounds
         out = int(np.count_nonzero((s["pos"][:, 0] < b[0]) | (s["pos"][:, 0] > b[1]) | (s["pos"][:, 1] < b[2])
                                    | (s["pos"][:, 1] > b[3])))

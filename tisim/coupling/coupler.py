@@ -46,7 +46,10 @@ import numpy as np
 from .. import runtime
 from ..errors import InputFileError, RunInterrupted
 from ..flume.options import ProbeOptions
+from .exchange import PeakForce
 from .record import FlowRecord
+
+FORCE_SAMPLES = 100  # samples of the peak force on stones near SWL per wave period
 from .section import bed_level, change_areas, moved_more_than, porous_polygon, profile, swl_crossing, x_e
 
 
@@ -101,6 +104,7 @@ class StaggeredCoupler:
         self.stage_profile0 = None
         self.writer = None
         self._t_record = 0.0    # stone-model time of the record's phase 0
+        self.peak = PeakForce(o.stones.forces.swl, o.stones.diameter)   # the force on stones at SWL
 
     # ------------------------------------------------------------------ the Simulation's protocol
     @property
@@ -316,7 +320,12 @@ class StaggeredCoupler:
         for j in range(q):
             self._poll_stop(f"in stage {self.stage}'s DEM wave {self.wave + 1}")
             try:
-                m.advance(per_q, dt)
+                # in chunks, the peak force near SWL sampled after each (FORCE_SAMPLES a period; the
+                # same steps as one advance: each step is the same whatever the chunks)
+                k = FORCE_SAMPLES // q
+                for c in range(k):
+                    m.advance(per_q * (c + 1) // k - per_q * c // k, dt)
+                    self.peak.sample(m)
                 m.check(self.o.guards)
             except StoneError as exc:
                 raise CouplingError(f"stage {self.stage}, DEM wave {self.wave + 1}: {exc}") from exc
@@ -336,7 +345,7 @@ class StaggeredCoupler:
                    moved=moved_more_than(self.pos0, s["pos"], self.D),
                    moved_in_stage=moved_more_than(self.stage_pos0, s["pos"], self.D),
                    max_speed=float(np.hypot(*s["vel"].T).max()), outside_record=outside,
-                   steps=per_q * q, dt=dt, wall_s=wall)
+                   steps=per_q * q, dt=dt, wall_s=wall, **self.peak.take())
         self.history.append(row)
         self.log(f"stage {self.stage} wave {self.wave}: x_e/D = {row['x_e'] / self.D:+.2f}, eroded "
                  f"{row['eroded']:.2f} m2, deposited {row['deposited']:.2f} m2, moved > D {row['moved']}, "
@@ -461,7 +470,8 @@ class StaggeredCoupler:
             self.writer.append(f"{g}/waves", row["t_over_T"], units={"x_e": "m", "eroded": "m^2/m",
                                                                        "deposited": "m^2/m", "max_speed": "m/s",
                                                                        "wall_s": "s", "dt": "s", "drag_on_stones_x": "N/m",
-                                                                       "resistance_on_water_x": "N/m"},
+                                                                       "resistance_on_water_x": "N/m", "peak_force_swl": "N/m",
+                                                                       "median_peak_force_swl": "N/m"},
                                time_units="1", time_long_name="wave periods of stone time since the stage's flow record began, (t - t_record)/T",
                                **{k: v for k, v in row.items() if k != "t_over_T"})
             q = len(states)

@@ -81,3 +81,45 @@ def exchange(flume, stones, live, x_shift: float) -> dict:
                 stones_z=float(total_s[1]), cells=int(held.sum()),
                 mismatch=float(np.hypot(*(total_w + total_s)) / max(np.hypot(*total_s), 1e-300)),
                 cell_rms=float(np.sqrt(np.sum(dx ** 2 + dz ** 2)) / max(norm_s, 1e-300)))
+
+
+def stone_fluid_forces(stones) -> np.ndarray:
+    """The water's Morison force on each stone now [N/m, n x 2]: phi (rho C_M V Du/Dt + 1/2 rho
+    C_D D |u - v| (u - v)) with the flow sample each stone holds (the stone model's ``aux``
+    array, tisim/dem/model.py; the step kernel's expression, buoyancy and added mass aside);
+    zeros without Morison forces or a flow."""
+    n = stones.n
+    if not stones.options.forces.morison or stones.flow is None:
+        return np.zeros((n, 2))
+    fo = stones.options.forces
+    s = stones.state()
+    aux = stones._a.aux.to_numpy().astype(float)
+    r, v = s["radius"], s["vel"]
+    phi = submerged_fraction_numpy(s["pos"][:, 1], r, aux[:, 6])
+    rel = aux[:, 2:4] - v
+    vol = np.pi * r * r
+    f = fo.water_density * (fo.inertia_coefficient * vol[:, None] * aux[:, 4:6]
+                            + 0.5 * fo.drag_coefficient * (2.0 * r)[:, None] * np.hypot(*rel.T)[:, None] * rel)
+    return phi[:, None] * f
+
+
+class PeakForce:
+    """The largest Morison force on a stone near SWL (centre within ``band`` [m] of ``swl``),
+    sampled ``per_period`` times a wave period: the peak force under the breaking run-up (the
+    paper's second next step).  ``sample(stones)`` after each interval; ``take()`` returns the
+    period's largest [N/m] and the median of the samples' largest, and starts again."""
+
+    def __init__(self, swl: float, band: float):
+        self.swl, self.band = float(swl), float(band)
+        self.samples: list[float] = []
+
+    def sample(self, stones):
+        z = stones.state()["pos"][:, 1]
+        near = np.abs(z - self.swl) <= self.band
+        f = stone_fluid_forces(stones)
+        self.samples.append(float(np.hypot(*f[near].T).max()) if near.any() else 0.0)
+
+    def take(self) -> dict:
+        s = np.asarray(self.samples) if self.samples else np.zeros(1)
+        self.samples = []
+        return dict(peak_force_swl=float(s.max()), median_peak_force_swl=float(np.median(s)), force_samples=int(s.size))

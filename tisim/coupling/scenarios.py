@@ -33,7 +33,8 @@ def stone_in_current(U: float = 0.5, D: float = 0.1, s: float = 2.65, cd: float 
     flume computes (:class:`~tisim.coupling.live_flow.LiveFlow`, one-way) for ``duration`` [s].
     Returns its velocity, the flume's velocity at it (as the stone kernel reads it), the
     terminal sinking speed w_t = sqrt((s - 1) g pi D / (2 C_D)) and the error
-    |v - (u + (0, -w_t))| / w_t, and the sub-steps taken."""
+    |v - (u + (0, -w_t))| / w_t, the sub-steps taken, the water's force on it
+    (``exchange.stone_fluid_forces``) and its buoyant weight (rho_s - rho) g pi D^2 / 4 [N/m]."""
     from ..dem.model import StoneModel
     from ..dem.options import StoneOptions
     from .concurrent import FlumeStoneLoop
@@ -58,5 +59,10 @@ def stone_in_current(U: float = 0.5, D: float = 0.1, s: float = 2.65, cd: float 
     wt = math.sqrt((s - 1) * G * math.pi * D / (2 * cd))
     want = np.array([float(u), float(w) - wt])
     v = st["vel"][0]
+    from .exchange import stone_fluid_forces
+
+    force = stone_fluid_forces(m)[0]
     return dict(vx=float(v[0]), vz=float(v[1]), u=float(u), w=float(w), w_t=wt,
-                error=float(np.hypot(*(v - want)) / wt), substeps=loop.substeps, dt_stones=m.dt)
+                error=float(np.hypot(*(v - want)) / wt), substeps=loop.substeps, dt_stones=m.dt,
+                force_x=float(force[0]), force_z=float(force[1]),
+                buoyant_weight=float((s - 1.0) * 1000.0 * G * math.pi * D * D / 4.0))
