@@ -125,7 +125,7 @@ class ConcurrentCoupler(StaggeredCoupler):
         self.loop = FlumeStoneLoop(flume, self.stones, self.live, self.porosity, self.section, self.c.x_toe, self.o.guards)
         self.stage, self.stage_pos0, self.stage_profile0 = 1, s["pos"].copy(), self.profile(s)
         self.stage_log = [dict(stage=1, packed_fraction=list(self.section.packed), hot_start=self.c.steady.hot_start)]
-        self.log(f"concurrent: flume {flume.describe()}; packed disc fractions (cells, x-, z-faces) "
+        self.log(f"concurrent: {flume.describe()}; packed disc fractions (cells, x-, z-faces) "
                  + ", ".join(f"{p:.3f}" for p in self.section.packed))
         self._write_start()
 
@@ -133,8 +133,7 @@ class ConcurrentCoupler(StaggeredCoupler):
         return s["pos"] + np.array([self.c.x_toe, 0.0])
 
     def _porous_fields(self) -> dict:
-        p = self.porosity
-        return self.section.fields(p.cell_fraction, p.x_face_fraction, p.z_face_fraction)
+        return porous_fields(self.porosity, self.section)
 
     # ------------------------------------------------------------------ stepping
     def step(self, dt: float | None = None):
@@ -359,6 +358,12 @@ class ConcurrentCoupler(StaggeredCoupler):
         super().release()
 
 
+def porous_fields(stone_porosity, section) -> dict:
+    """``FlumeModel.set_porous_fields``'s arguments from the discs' fractions now."""
+    p = stone_porosity
+    return section.fields(p.cell_fraction, p.x_face_fraction, p.z_face_fraction)
+
+
 class FlumeStoneLoop:
     """One flume step, then the stones over the same interval (the module docstring's loop).
 
@@ -381,8 +386,7 @@ class FlumeStoneLoop:
         stones.flow = live
 
     def porous_fields(self) -> dict:
-        p = self.porosity
-        return self.section.fields(p.cell_fraction, p.x_face_fraction, p.z_face_fraction)
+        return porous_fields(self.porosity, self.section)
 
     def step(self, dt: float | None = None, stones: bool = True):
         """One flume step (``dt`` [s], default the flume's own); ``stones=False``: the stones
