@@ -145,7 +145,9 @@ class ConcurrentCoupler(StaggeredCoupler):
 
     def advance(self, duration: float | None = None, steps: int | None = None):
         """Advance by ``duration`` [s] of flume time (the last step shortened to land on it) or
-        by ``steps`` flume steps; the state is readable after the call."""
+        by ``steps`` flume steps; the state is readable after the call.  For the case's procedure
+        call it after the spin-up (``spin_up()``, or the Simulation's first ``step()``): before
+        it the waves have not reached the slope."""
         if self.flume is None:
             self.start_flume()
         self.loop.advance(duration, steps)
