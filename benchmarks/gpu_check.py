@@ -224,15 +224,15 @@ def check_moving_porosity(a):
 
 def check_concurrent_current(a):
     """One stone (D = 0.2 m) in the flume's steady 0.5 m/s current, stepped inside the flume's
-    steps on its flow (tisim.coupling.scenarios.stone_in_current): its velocity after 1 s and the
-    error against u + (0, -w_t) over w_t (1 s, not the test's 3 s: one stone's ~30,000 steps are
+    steps on its flow (tisim.coupling.scenarios.stone_in_current): its velocity after 0.5 s and the
+    error against u + (0, -w_t) over w_t (0.5 s, not the test's 3 s: one stone's ~15,000 steps are
     launches, 154 s on llvmpipe for 3 s of a 0.1 m stone)."""
     import tisim
 
     tisim.init(arch=a.arch, precision=a.precision)
     from tisim.coupling.scenarios import stone_in_current
 
-    r = stone_in_current(D=0.2, duration=1.0)
+    r = stone_in_current(D=0.2, duration=0.5)
     return dict(vx=r["vx"], vz=r["vz"], error=r["error"], substeps=r["substeps"])
 
 
