@@ -119,7 +119,7 @@ class ConcurrentCoupler(StaggeredCoupler):
             flume.hot_start()
         r = self.c.record_region
         self.live = LiveFlow(flume.grid, (r[0] + self.c.x_toe, r[1] + self.c.x_toe, r[2], r[3]), self.c.x_toe)
-        self.live.start(flume.fields())
+        self.live.start(flume)
         self.flume = flume
         self.t_start = self.stones.time
         self.loop = FlumeStoneLoop(flume, self.stones, self.live, self.porosity, self.section, self.c.x_toe, self.o.guards)
@@ -348,7 +348,7 @@ class ConcurrentCoupler(StaggeredCoupler):
                                            own["packed"])
             r = self.c.record_region
             self.live = LiveFlow(self.flume.grid, (r[0] + self.c.x_toe, r[1] + self.c.x_toe, r[2], r[3]), self.c.x_toe)
-            self.live.start(self.flume.fields())
+            self.live.start(self.flume)
             self.loop = FlumeStoneLoop(self.flume, self.stones, self.live, self.porosity, self.section, self.c.x_toe,
                                        self.o.guards)
             self.loop.substeps, self.loop.outside = self._substeps0, self._outside0
@@ -410,7 +410,7 @@ class FlumeStoneLoop:
         except FlumeError as exc:
             raise CouplingError(f"concurrent run, flume: {exc}") from exc
         t0 = m.time
-        self.live.advance(f.fields(), t0, dt)
+        self.live.advance(f, t0, dt)
         w2 = clock()
         self.wall["porosity"] += w1 - w0
         self.wall["flume"] += w2 - w1

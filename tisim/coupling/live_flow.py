@@ -46,15 +46,19 @@ class LiveFlow:
         return (self.x[0] - 0.5 * self.dx, self.x[-1] + 0.5 * self.dx,
                 self.z[0] - 0.5 * self.dz, self.z[-1] + 0.5 * self.dz)
 
-    def start(self, fields):
-        """The window at the flume's current time (``FlumeModel.fields()``), before its first step."""
-        self.now = window_values(fields, self.grid, self.ii, self.kk)
+    def _read(self, flume):
+        f = flume.window_fields(int(self.ii[0]), self.ii.size)  # the window's columns only
+        return window_values(f, self.grid, self.ii - self.ii[0], self.kk)
 
-    def advance(self, fields, t0: float, dt: float):
-        """The flume made a step of ``dt`` [s]: its new fields; the stones' step starts at ``t0``
-        [s, stones' clock].  Writes the two samples for the kernel."""
+    def start(self, flume):
+        """The window of ``flume`` (a FlumeModel) at its current time, before its first step."""
+        self.now = self._read(flume)
+
+    def advance(self, flume, t0: float, dt: float):
+        """``flume`` made a step of ``dt`` [s]; the stones' step starts at ``t0`` [s, stones'
+        clock].  Reads its window and writes the two samples for the kernel."""
         u0, w0, _, eta0 = self.now
-        self.now = u1, w1, _, eta1 = window_values(fields, self.grid, self.ii, self.kk)
+        self.now = u1, w1, _, eta1 = self._read(flume)
         um, wm = 0.5 * (u0 + u1), 0.5 * (w0 + w1)
         acc = []
         for q0, q1, qm in ((u0, u1, um), (w0, w1, wm)):

@@ -138,7 +138,8 @@ class FlowRecord:
             target = t0 + j * period / n
             while flume.time < target - 1e-9 * period:
                 flume.step(min(flume.dt, target - flume.time))
-            u[j], w[j], F[j], eta[j] = window_values(flume.fields(), g, ii, kk)
+            # the window's columns only (fields() copies the whole grid)
+            u[j], w[j], F[j], eta[j] = window_values(flume.window_fields(int(ii[0]), ii.size), g, ii - ii[0], kk)
             if on_sample is not None:
                 on_sample(flume)
         # finish the period so that the flume stands at t0 + T

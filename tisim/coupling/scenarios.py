@@ -44,7 +44,7 @@ def stone_in_current(U: float = 0.5, D: float = 0.1, s: float = 2.65, cd: float 
     while f.time < 5.0:
         f.step()
     live = LiveFlow(f.grid, (0.0, 40.0, -10.0, 1.0))
-    live.start(f.fields())
+    live.start(f)
     o = parse(StoneOptions, dict(diameter=D, density=1000.0 * s, domain={"x": [0.0, 40.0], "z": [-10.0, 5.0]},
                                  fill={"region": [[9.0, -2.0], [11.0, -2.0], [11.0, 0.0], [9.0, 0.0]]},
                                  forces={"buoyancy": "swl", "morison": True, "inertia_coefficient": 1.2,

@@ -31,6 +31,31 @@ class FlumeError(RuntimeError):
 
 
 @ti.kernel
+def _window(C: ti.types.ndarray(), X: ti.types.ndarray(), Z: ti.types.ndarray(), out: ti.types.ndarray(), i0: ti.i32):
+    """Columns i0 .. i0 + n - 1 of the flume into out [4, n + 1, nz + 1]: u on their x-faces
+    (n + 1), w on their z-faces, F and the solid flag of their cells (FlumeModel.window_fields)."""
+    n = out.shape[1] - 1
+    nz = C.shape[2]
+    for j, k in ti.ndrange(n + 1, nz + 1):
+        i = i0 + j
+        u = 0.0
+        w = 0.0
+        f = 0.0
+        solid = 0.0
+        if k < nz:
+            u = X[F_U, i, k]
+        if j < n:
+            w = Z[F_U, i, k]
+            if k < nz:
+                f = C[C_F, i, k]
+                solid = C[C_SOLID, i, k]
+        out[0, j, k] = u
+        out[1, j, k] = w
+        out[2, j, k] = f
+        out[3, j, k] = solid
+
+
+@ti.kernel
 def _first_column_level(C: ti.types.ndarray(), par: ti.types.ndarray()) -> float:
     return pressure.column_level(C, par, 0, C.shape[2])
 
@@ -256,6 +281,7 @@ class FlumeModel:
             p[P_SOMMERFELD_C] = 2 * math.pi / k / o.waves.period
             self.par.from_numpy(p)
         self.Pc = self.Px = self.Pz = None  # pending porosity (set_porous_fields), allocated on first use
+        self._windows = {}  # window_fields' buffers by width
         self.porosity_pending = False
         from .probes import Probes
 
@@ -458,6 +484,21 @@ class FlumeModel:
         return dict(F=C[C_F].astype(float), p=C[C_P].astype(float), u=X[F_U].astype(float),
                     w=Z[F_U].astype(float), liquid=C[C_LIQ] > 0.5, solid=C[C_SOLID] > 0.5,
                     gv=C[C_GV].astype(float))
+
+    def window_fields(self, i0: int, n: int) -> dict:
+        """What :meth:`fields` gives for the columns i0 .. i0 + n - 1 only (u [n+1, nz], w [n, nz+1],
+        F, solid [n, nz]), through one small transfer: the concurrent coupler reads its window
+        every step, and ``fields()`` copies the whole grid's 40 channels (~55 ms at the paper's grid)."""
+        g = self.grid
+        if not (0 <= i0 and n >= 1 and i0 + n <= g.nx):
+            raise ValueError(f"window_fields: columns {i0} .. {i0 + n - 1}; the flume has 0 .. {g.nx - 1}")
+        buf = self._windows.get(n)
+        if buf is None:
+            buf = self._windows[n] = runtime.ndarray("flume", "f", (4, n + 1, g.nz + 1))
+            self._n_arrays += 1
+        _window(self.C, self.X, self.Z, buf, int(i0))
+        a = buf.to_numpy().astype(float)
+        return dict(u=a[0, :, :-1], w=a[1, :-1, :], F=a[2, :-1, :-1], solid=a[3, :-1, :-1] > 0.5)
 
     def volume(self) -> float:
         """Water volume sum F gamma_v dx dz [m^3 per m]."""
