@@ -320,8 +320,10 @@ class StaggeredCoupler:
         for j in range(q):
             self._poll_stop(f"in stage {self.stage}'s DEM wave {self.wave + 1}")
             try:
-                # in chunks, the peak force near SWL sampled after each (FORCE_SAMPLES a period; the
-                # same steps as one advance: each step is the same whatever the chunks)
+                # in chunks, the peak force near SWL sampled after each (FORCE_SAMPLES a period).  The
+                # same steps as one advance, but a chunk starts from the host's sum of its steps'
+                # dt, so the record is read at times a few ulp apart and a seed's (chaotic) x_e
+                # differs from the unchunked code's; over 8 seeds they agree (docs/coupling.md)
                 k = FORCE_SAMPLES // q
                 for c in range(k):
                     m.advance(per_q * (c + 1) // k - per_q * c // k, dt)
