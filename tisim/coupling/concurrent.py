@@ -99,35 +99,51 @@ class ConcurrentCoupler(StaggeredCoupler):
         """The flume with the packed stones' porosity (at once: no water is displaced), the
         incident wave put in up to the foot of the structure (``steady.hot_start``)."""
         from ..flume.model import FlumeModel
-        from .live_flow import LiveFlow
-        from .section_porosity import SectionPorosity
-        from .stone_porosity import StonePorosity
 
         if self.stones is None:
             self.prepare()
-        fo = self.flume_options()
-        zone = next(z for z in self.o.flume.porous if z.name == self.c.porous_zone)
-        flume = FlumeModel(fo)
+        flume = FlumeModel(self.flume_options())
         self.warnings.extend(w for w in flume.warnings if w not in self.warnings)
-        s = self.stones.state()
-        self.porosity = StonePorosity(flume.grid, self.stones.n, float(s["radius"].max()),
-                                      smoothing=self.cc.smoothing * self.D)
-        self.porosity.update(self._flume_positions(s), s["radius"])
-        self.section = SectionPorosity.measure(flume.porosity, zone, flume.grid, fo.viscosity, self.porosity)
+        self._porous_parts(flume)
         flume.set_porous_fields(**self._porous_fields(), at_once=True)
         if self.c.steady.hot_start:
             flume.hot_start()
-        r = self.c.record_region
-        self.live = LiveFlow(flume.grid, (r[0] + self.c.x_toe, r[1] + self.c.x_toe, r[2], r[3]), self.c.x_toe)
-        self.live.start(flume)
-        self.flume = flume
+        self._start_loop(flume)
         self.t_start = self.stones.time
-        self.loop = FlumeStoneLoop(flume, self.stones, self.live, self.porosity, self.section, self.c.x_toe, self.o.guards)
+        s = self.stones.state()
         self.stage, self.stage_pos0, self.stage_profile0 = 1, s["pos"].copy(), self.profile(s)
         self.stage_log = [dict(stage=1, packed_fraction=list(self.section.packed), hot_start=self.c.steady.hot_start)]
         self.log(f"concurrent: {flume.describe()}; packed disc fractions (cells, x-, z-faces) "
                  + ", ".join(f"{p:.3f}" for p in self.section.packed))
         self._write_start()
+
+    def _porous_parts(self, flume, packed=None):
+        """The stones' fractions on ``flume``'s grid and their map to its porous fields (the
+        packed fractions measured now, or ``packed`` as a checkpoint kept them)."""
+        from .section_porosity import SectionPorosity
+        from .stone_porosity import StonePorosity
+
+        zone = next(z for z in self.o.flume.porous if z.name == self.c.porous_zone)
+        s = self.stones.state()
+        self.porosity = StonePorosity(flume.grid, self.stones.n, float(s["radius"].max()),
+                                      smoothing=self.cc.smoothing * self.D)
+        self.porosity.update(self._flume_positions(s), s["radius"])
+        if packed is None:
+            self.section = SectionPorosity.measure(flume.porosity, zone, flume.grid, flume.options.viscosity,
+                                                   self.porosity)
+        else:
+            self.section = SectionPorosity(flume.porosity, zone, flume.grid, flume.options.viscosity, packed)
+
+    def _start_loop(self, flume):
+        """The stones' window on ``flume`` and the loop that steps them together."""
+        from .live_flow import LiveFlow
+
+        r = self.c.record_region
+        self.live = LiveFlow(flume.grid, (r[0] + self.c.x_toe, r[1] + self.c.x_toe, r[2], r[3]), self.c.x_toe)
+        self.live.start(flume)
+        self.flume = flume
+        self.loop = FlumeStoneLoop(flume, self.stones, self.live, self.porosity, self.section, self.c.x_toe,
+                                   self.o.guards)
 
     def _flume_positions(self, s):
         return s["pos"] + np.array([self.c.x_toe, 0.0])
@@ -329,28 +345,14 @@ class ConcurrentCoupler(StaggeredCoupler):
             if "stages/1/profile_before" in f:
                 self.stage_profile0 = f["stages/1/profile_before"][...]
         if own.get("packed") is not None and self.flume is not None:
-            from .live_flow import LiveFlow
-            from .section_porosity import SectionPorosity
-            from .stone_porosity import StonePorosity
-
-            zone = next(z for z in self.o.flume.porous if z.name == self.c.porous_zone)
-            sd = self.flume.state_dict()
-            self.flume.release()
             from ..flume.model import FlumeModel
 
-            self.flume = FlumeModel(self.flume_options())
-            self.flume.load_state_dict(sd)
-            s = self.stones.state()
-            self.porosity = StonePorosity(self.flume.grid, self.stones.n, float(s["radius"].max()),
-                                          smoothing=self.cc.smoothing * self.D)
-            self.porosity.update(self._flume_positions(s), s["radius"])
-            self.section = SectionPorosity(self.flume.porosity, zone, self.flume.grid, self.flume.options.viscosity,
-                                           own["packed"])
-            r = self.c.record_region
-            self.live = LiveFlow(self.flume.grid, (r[0] + self.c.x_toe, r[1] + self.c.x_toe, r[2], r[3]), self.c.x_toe)
-            self.live.start(self.flume)
-            self.loop = FlumeStoneLoop(self.flume, self.stones, self.live, self.porosity, self.section, self.c.x_toe,
-                                       self.o.guards)
+            sd = self.flume.state_dict()   # the water and porosity (the staggered restore built the case's flume)
+            self.flume.release()
+            flume = FlumeModel(self.flume_options())
+            flume.load_state_dict(sd)
+            self._porous_parts(flume, own["packed"])
+            self._start_loop(flume)
             self.loop.substeps, self.loop.outside = self._substeps0, self._outside0
 
     def release(self):
