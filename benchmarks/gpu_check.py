@@ -49,7 +49,8 @@ TOLERANCE = {"still_tank.max_speed": ("abs", 1e-4), "dam_break.front": ("rel", 0
              "stone_porosity.area": ("rel", 1e-6), "stone_porosity.area_sq": ("rel", 1e-5),
              "stone_porosity.x_cover": ("rel", 1e-6), "stone_porosity.z_cover": ("rel", 1e-6),
              # float32: the heights sum 40 cells of F (1e-7 each); the solve stops at float32's 2e-6
-             # relative residual, which leaves full cells 1.2e-4 (CPU) and 1.5e-4 (llvmpipe) short of 1
+             # relative residual, which leaves full cells short of 1 by 7.8e-5 (CPU) and 8.7e-5
+             # (llvmpipe) in this check, 1.2e-4 and 1.3-1.5e-4 at the test's 0.2 m/s
              "moving_porosity.mean_height": ("abs", 2e-5), "moving_porosity.worst_full": ("abs", 1e-4),
              "concurrent_current.vx": ("abs", 2e-4), "concurrent_current.vz": ("rel", 2e-4)}
 
@@ -208,7 +209,7 @@ def check_stone_porosity(a):
 
 
 def check_moving_porosity(a):
-    """The still tank without its block, a block of solid fraction 0.5 lowered into it at 0.2 m/s
+    """The still tank without its block, a block of solid fraction 0.5 lowered into it at 0.4 m/s
     (tests/test_moving_porosity.py): the mean column height (2.03 m: the displaced volume), the
     largest 1 - F under the surface, the volume balance less the VOF's counted cut."""
     import tisim
@@ -218,7 +219,9 @@ def check_moving_porosity(a):
     from tisim.flume.model import FlumeModel
     from tisim.flume.moving_porosity import sink_block
 
-    r = sink_block(FlumeModel(load_case("still_tank", overrides={"flume": {"porous": []}}).options.flume))
+    # twice the test's speed and 0.5 s at rest: half its steps (llvmpipe runs both this and the CPU)
+    r = sink_block(FlumeModel(load_case("still_tank", overrides={"flume": {"porous": []}}).options.flume),
+                   speed=0.4, rest=0.5)
     return dict(mean_height=r["mean_height"], worst_full=r["worst_full"], balance=r["balance"], steps=r["steps"])
 
 
@@ -232,7 +235,7 @@ def check_concurrent_current(a):
     tisim.init(arch=a.arch, precision=a.precision)
     from tisim.coupling.scenarios import stone_in_current
 
-    r = stone_in_current(D=0.2, duration=0.5)
+    r = stone_in_current(D=0.2, duration=0.5, settle=1.0)
     return dict(vx=r["vx"], vz=r["vz"], error=r["error"], substeps=r["substeps"])
 
 

@@ -27,9 +27,10 @@ def current_flume(U: float = 0.5):
     return f
 
 
-def stone_in_current(U: float = 0.5, D: float = 0.1, s: float = 2.65, cd: float = 1.0, duration: float = 3.0) -> dict:
+def stone_in_current(U: float = 0.5, D: float = 0.1, s: float = 2.65, cd: float = 1.0, duration: float = 3.0,
+                     settle: float = 5.0) -> dict:
     """A stone of diameter D [m] and relative density s released at rest 1 m under the surface of
-    :func:`current_flume`'s current after 5 s, stepped inside the flume's steps on the flow the
+    :func:`current_flume`'s current after ``settle`` [s], stepped inside the flume's steps on the flow the
     flume computes (:class:`~tisim.coupling.live_flow.LiveFlow`, one-way) for ``duration`` [s].
     Returns its velocity, the flume's velocity at it (as the stone kernel reads it), the
     terminal sinking speed w_t = sqrt((s - 1) g pi D / (2 C_D)) and the error
@@ -41,7 +42,7 @@ def stone_in_current(U: float = 0.5, D: float = 0.1, s: float = 2.65, cd: float 
     from .live_flow import LiveFlow
 
     f = current_flume(U)
-    while f.time < 5.0:
+    while f.time < settle:
         f.step()
     live = LiveFlow(f.grid, (0.0, 40.0, -10.0, 1.0))
     live.start(f)
