@@ -143,7 +143,7 @@ class ConcurrentCoupler(StaggeredCoupler):
         self.live.start(flume)
         self.flume = flume
         self.loop = FlumeStoneLoop(flume, self.stones, self.live, self.porosity, self.section, self.c.x_toe,
-                                   self.o.guards)
+                                   self.o.guards, self.cc.porosity_every)
 
     def _flume_positions(self, s):
         return s["pos"] + np.array([self.c.x_toe, 0.0])
@@ -378,8 +378,10 @@ class FlumeStoneLoop:
     stones' x = 0 [m]; guards: the case's ``[guards]`` (checks every ``check_every`` steps).
     """
 
-    def __init__(self, flume, stones, live, porosity=None, section=None, x_shift: float = 0.0, guards=None):
+    def __init__(self, flume, stones, live, porosity=None, section=None, x_shift: float = 0.0, guards=None,
+                 porosity_every: int = 1):
         self.flume, self.stones, self.live = flume, stones, live
+        self.porosity_every = int(porosity_every)   # flume steps between porosity hand-overs
         self.porosity, self.section = porosity, section
         self.shift = np.array([float(x_shift), 0.0])
         self.guards = guards
@@ -402,7 +404,7 @@ class FlumeStoneLoop:
         clock = _time.perf_counter
         w0 = clock()
         try:
-            if self.porosity is not None and stones:
+            if self.porosity is not None and stones and f.step_count % self.porosity_every == 0:
                 f.set_porous_fields(**self.porous_fields())
             w1 = clock()
             dt = f.dt if dt is None else float(dt)
@@ -427,7 +429,7 @@ class FlumeStoneLoop:
         self.substeps += n
         s = m.state()
         w3 = clock()
-        if self.porosity is not None:
+        if self.porosity is not None and (f.step_count % self.porosity_every == 0):
             self.porosity.update(s["pos"] + self.shift, s["radius"])
         self.wall["stones"] += w3 - w2
         self.wall["porosity"] += clock() - w3
