@@ -71,7 +71,7 @@ class ConcurrentOptions:
     spin_up_periods: int = opt(4, ge=0, doc="wave periods the flume runs first with the stones held, so that the waves reach the structure (4: the staggered case's hot start)")
     periods: int = opt(30, ge=1, doc="wave periods run together after the spin-up (30: the staggered case's 3 stages of 10 DEM waves at most)")
     smoothing: float = opt(0.5, ge=0.0, unit="D", doc="sigma of the Gaussian the stones' solid fractions are smoothed with on the flume grid, in stone diameters")
-    porosity_every: int = opt(1, ge=1, doc="flume steps between hand-overs of the stones' porosity to the flume (1: every step; more: the change of several steps in one, fewer solves disturbed)")
+    porosity_every: int = opt(1, ge=1, doc="flume steps between hand-overs of the stones' porosity to the flume (1: every step; 4: the change of 4 steps in one, a quarter of the host-side hand-overs, ~20 ms each at the paper grid)")
 
 
 @dataclass(frozen=True, kw_only=True)
