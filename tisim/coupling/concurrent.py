@@ -23,11 +23,13 @@ explicit unresolved CFD-DEM.  The water feels the rubble through the porous mode
 (the zone's law with the local fraction), the stones feel the water through Morison's drag and
 inertia and the buoyancy: the two are not the same term (docs/coupling.md reports the mismatch).
 
-Phases for the Simulation: ``prepare``, then ``wave_period`` (one wave period; a checkpoint after
-each) until ``coupling.concurrent.periods``.  Results: the staggered layout with one stage
-(``stages/1/waves``: a row per period; ``stages/1/states``: ``states_per_wave`` per period;
-``profile_before``, ``profile_after``) plus ``stages/1/flume`` (volume error and stones outside
-the flume's window per period).
+Phases for the Simulation: ``prepare``, ``spin_up`` (the flume alone for
+``coupling.concurrent.spin_up_periods``, the stones held), then ``wave_period`` (one wave period
+together; a checkpoint after each) until ``coupling.concurrent.periods``.  Results: the
+staggered layout with one stage (``stages/1/waves``: a row per period, with the volume error,
+the stones outside the flume's window, the exchange figures and the peak force at SWL;
+``stages/1/states``: ``states_per_wave`` per period; ``profile_before``, ``profile_after``) plus
+``stages/1/water`` (the flume's u, w, F, eta over the window with every state).
 """
 from __future__ import annotations
 
@@ -40,7 +42,7 @@ import numpy as np
 
 from .coupler import FORCE_SAMPLES, CouplingError, StaggeredCoupler
 from .exchange import exchange
-from .section import change_areas, moved_more_than
+from .section import change_areas, count_outside, moved_more_than
 
 
 class ConcurrentCoupler(StaggeredCoupler):
@@ -85,6 +87,11 @@ class ConcurrentCoupler(StaggeredCoupler):
     def stage_ended(self) -> bool:
         return self.periods >= self.cc.periods
 
+    def restored_flume_options(self):
+        """A checkpoint's flume is this coupler's: without the stones' zone (its water and porosity
+        are the checkpoint's)."""
+        return self.flume_options()
+
     # ------------------------------------------------------------------ set-up
     def flume_options(self):
         """The case's flume without the stones' zone (the stones supply it), with the gauge."""
@@ -105,7 +112,7 @@ class ConcurrentCoupler(StaggeredCoupler):
         flume = FlumeModel(self.flume_options())
         self.warnings.extend(w for w in flume.warnings if w not in self.warnings)
         self._porous_parts(flume)
-        flume.set_porous_fields(**self._porous_fields(), at_once=True)
+        flume.set_porous_fields(**porous_fields(self.porosity, self.section), at_once=True)
         if self.c.steady.hot_start:
             flume.hot_start()
         self._start_loop(flume)
@@ -147,9 +154,6 @@ class ConcurrentCoupler(StaggeredCoupler):
 
     def _flume_positions(self, s):
         return s["pos"] + np.array([self.c.x_toe, 0.0])
-
-    def _porous_fields(self) -> dict:
-        return porous_fields(self.porosity, self.section)
 
     # ------------------------------------------------------------------ stepping
     def step(self, dt: float | None = None):
@@ -345,14 +349,8 @@ class ConcurrentCoupler(StaggeredCoupler):
             if "stages/1/profile_before" in f:
                 self.stage_profile0 = f["stages/1/profile_before"][...]
         if own.get("packed") is not None and self.flume is not None:
-            from ..flume.model import FlumeModel
-
-            sd = self.flume.state_dict()   # the water and porosity (the staggered restore built the case's flume)
-            self.flume.release()
-            flume = FlumeModel(self.flume_options())
-            flume.load_state_dict(sd)
-            self._porous_parts(flume, own["packed"])
-            self._start_loop(flume)
+            self._porous_parts(self.flume, own["packed"])
+            self._start_loop(self.flume)
             self.loop.substeps, self.loop.outside = self._substeps0, self._outside0
 
     def release(self):
@@ -391,9 +389,6 @@ class FlumeStoneLoop:
         self.on_step = None  # called with the loop after each step where the stones moved
         stones.flow = live
 
-    def porous_fields(self) -> dict:
-        return porous_fields(self.porosity, self.section)
-
     def step(self, dt: float | None = None, stones: bool = True):
         """One flume step (``dt`` [s], default the flume's own); ``stones=False``: the stones
         are held (not stepped; their porosity stands) and the flume runs alone."""
@@ -405,7 +400,7 @@ class FlumeStoneLoop:
         w0 = clock()
         try:
             if self.porosity is not None and stones and f.step_count % self.porosity_every == 0:
-                f.set_porous_fields(**self.porous_fields())
+                f.set_porous_fields(**porous_fields(self.porosity, self.section))
             w1 = clock()
             dt = f.dt if dt is None else float(dt)
             f.step(dt)
@@ -435,10 +430,7 @@ class FlumeStoneLoop:
         self.wall["porosity"] += clock() - w3
         if self.on_step is not None:
             self.on_step(self)
-        b = self.live.bounds
-        out = int(np.count_nonzero((s["pos"][:, 0] < b[0]) | (s["pos"][:, 0] > b[1]) | (s["pos"][:, 1] < b[2])
-                                   | (s["pos"][:, 1] > b[3])))
-        self.outside = max(self.outside, out)
+        self.outside = max(self.outside, count_outside(s["pos"], self.live.bounds))
 
     def advance(self, duration: float | None = None, steps: int | None = None, stones: bool = True):
         """``duration`` [s] of flume time (the last step shortened to land on it) or ``steps`` steps."""

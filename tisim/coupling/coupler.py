@@ -48,9 +48,10 @@ from ..errors import InputFileError, RunInterrupted
 from ..flume.options import ProbeOptions
 from .exchange import PeakForce
 from .record import FlowRecord
+from .section import (bed_level, change_areas, count_outside, moved_more_than, porous_polygon, profile, swl_crossing,
+                      x_e)
 
 FORCE_SAMPLES = 100  # samples of the peak force on stones near SWL per wave period
-from .section import bed_level, change_areas, moved_more_than, porous_polygon, profile, swl_crossing, x_e
 
 
 class CouplingError(RuntimeError):
@@ -210,6 +211,11 @@ class StaggeredCoupler:
         gauge = ProbeOptions(name="steadiness gauge", x=self.c.steady.gauge_x + self.c.x_toe)
         return dataclasses.replace(fo, porous=tuple(zones), probes=(gauge,))
 
+    def restored_flume_options(self):
+        """The flume a checkpoint's water and clock are loaded into: the case's (the geometry
+        comes per stage)."""
+        return self.o.flume
+
     def flow_period(self) -> FlowRecord:
         """Run the flume on the current section until the waves at the gauge are steady, then
         record one period over ``record_region``; the record (section x) is kept in
@@ -333,9 +339,7 @@ class StaggeredCoupler:
                 raise CouplingError(f"stage {self.stage}, DEM wave {self.wave + 1}: {exc}") from exc
             s = m.state()
             states.append(s)
-            b = self.record.bounds
-            outside = max(outside, int(np.count_nonzero((s["pos"][:, 0] < b[0]) | (s["pos"][:, 0] > b[1])
-                                                        | (s["pos"][:, 1] < b[2]) | (s["pos"][:, 1] > b[3]))))
+            outside = max(outside, count_outside(s["pos"], self.record.bounds))
         self.wave += 1
         wall = _time.perf_counter() - t0
         self.timings["stones"] += wall
@@ -521,7 +525,7 @@ class StaggeredCoupler:
         if "flume" in models:
             from ..flume.model import FlumeModel
 
-            self.flume = FlumeModel(self.o.flume)  # its water and clock; the geometry comes per stage
+            self.flume = FlumeModel(self.restored_flume_options())
             self.flume.load_state_dict(models["flume"])
         self.stage, self.wave = int(own["stage"]), int(own["wave"])
         self.history, self.stage_log = list(own["history"]), list(own["stage_log"])

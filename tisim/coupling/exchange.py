@@ -25,6 +25,11 @@ from ..dem.forcing import submerged_fraction_numpy
 from ..flume.layout import F_R1, F_R2, F_U
 
 
+def _drag(rho: float, drag_coefficient: float, radius, rel):
+    """Morison's drag 1/2 rho C_D D |u - v| (u - v) [N/m, n x 2] (tisim/dem/forcing.py)."""
+    return 0.5 * rho * drag_coefficient * (2.0 * radius)[:, None] * np.hypot(*rel.T)[:, None] * rel
+
+
 def porous_force(flume, rho: float):
     """(F_x, F_z) [N per m width, nx x nz]: the force on each cell's water of the resistance the
     stones add (the flume's R less its static geometry's)."""
@@ -55,7 +60,7 @@ def stone_drag(state, live, grid, x_shift: float, rho: float, drag_coefficient: 
     eta = np.interp(pos[:, 0], live.x, eta_cols)
     phi = submerged_fraction_numpy(pos[:, 1], r, eta)
     rel = np.stack([u, w], axis=1) - vel
-    f = 0.5 * rho * drag_coefficient * (2.0 * r)[:, None] * np.hypot(*rel.T)[:, None] * rel * phi[:, None]
+    f = _drag(rho, drag_coefficient, r, rel) * phi[:, None]
     i = np.floor((pos[:, 0] + x_shift - grid.x0) / grid.dx).astype(int)
     k = np.floor((pos[:, 1] - grid.z0) / grid.dz).astype(int)
     ok = (i >= 0) & (i < grid.nx) & (k >= 0) & (k < grid.nz)
@@ -98,8 +103,8 @@ def stone_fluid_forces(stones) -> np.ndarray:
     phi = submerged_fraction_numpy(s["pos"][:, 1], r, aux[:, 6])
     rel = aux[:, 2:4] - v
     vol = np.pi * r * r
-    f = fo.water_density * (fo.inertia_coefficient * vol[:, None] * aux[:, 4:6]
-                            + 0.5 * fo.drag_coefficient * (2.0 * r)[:, None] * np.hypot(*rel.T)[:, None] * rel)
+    f = fo.water_density * fo.inertia_coefficient * vol[:, None] * aux[:, 4:6] + _drag(fo.water_density,
+                                                                                     fo.drag_coefficient, r, rel)
     return phi[:, None] * f
 
 

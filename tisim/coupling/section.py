@@ -101,6 +101,13 @@ def porous_polygon(x_grid, z_profile, z_base: float):
     return [(float(x[0]), float(z_base))] + list(zip(x.tolist(), z.tolist())) + [(float(x[-1]), float(z_base))]
 
 
+def count_outside(pos, bounds) -> int:
+    """Number of stones whose centre (pos [n, 2], m) lies outside bounds = (x_min, x_max, z_min, z_max)."""
+    p = np.asarray(pos, float)
+    x0, x1, z0, z1 = bounds
+    return int(np.count_nonzero((p[:, 0] < x0) | (p[:, 0] > x1) | (p[:, 1] < z0) | (p[:, 1] > z1)))
+
+
 def moved_more_than(p0, p1, distance: float) -> int:
     """Number of stones whose centre moved more than ``distance`` [m] between positions p0, p1 [n, 2]."""
     return int(np.count_nonzero(np.hypot(*(np.asarray(p1) - np.asarray(p0)).T) > distance))

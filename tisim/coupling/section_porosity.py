@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..flume.geometry import POROSITY_FLOOR
+from ..flume.geometry import POROSITY_FLOOR, van_gent_coefficients
 
 
 def packed_fraction(phi: np.ndarray) -> float:
@@ -83,8 +83,7 @@ class SectionPorosity:
             r2x += 0.5 * z.drag_coefficient / g.dx * fx * fx * (1.0 - n)
             r2z += 0.5 * z.drag_coefficient / g.dz * fz * fz * (1.0 - n)
         else:
-            a1 = z.alpha * (1 - n) ** 2 / n ** 3 * self.nu / z.d50 ** 2
-            b1 = z.beta * (1 - n) / n ** 3 / z.d50
+            a1, b1 = van_gent_coefficients(z, self.nu)
             r1x += fx * n * a1 * n
             r2x += fx * n * b1 * n * n
             r1z += fz * n * a1 * n

@@ -103,6 +103,13 @@ def _face_fractions(grid: Grid, geom, axis: str) -> np.ndarray:
     return out
 
 
+def van_gent_coefficients(zone, nu: float) -> tuple[float, float]:
+    """(a', b') of the van Gent law for a porous zone (the module docstring): a' = alpha (1-n)^2/n^3
+    nu/D^2 [1/s], b' = beta (1-n)/n^3 /D [1/m]."""
+    n = zone.porosity
+    return (zone.alpha * (1 - n) ** 2 / n ** 3 * nu / zone.d50 ** 2, zone.beta * (1 - n) / n ** 3 / zone.d50)
+
+
 def build_porosity(grid: Grid, flume) -> Porosity:
     """Porosity, inertia and resistance fields from the case's obstacles and porous zones."""
     obst = shapely.unary_union([_polygon(o.polygon) for o in flume.obstacles]) if flume.obstacles else None
@@ -136,8 +143,7 @@ def build_porosity(grid: Grid, flume) -> Porosity:
             cd_face_x += fx * zone.drag_coefficient
             cd_face_z += fz * zone.drag_coefficient
         else:
-            a1 = zone.alpha * (1 - n) ** 2 / n ** 3 * nu / zone.d50 ** 2
-            b1 = zone.beta * (1 - n) / n ** 3 / zone.d50
+            a1, b1 = van_gent_coefficients(zone, nu)
             r1x += fx * n * a1 * n
             r2x += fx * n * b1 * n * n
             r1z += fz * n * a1 * n

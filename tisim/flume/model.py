@@ -17,8 +17,8 @@ from .. import runtime
 from ..grid import Grid
 from . import momentum, moving_porosity, pressure, vof
 from .geometry import build_porosity, initial_water
-from .layout import (BOUNDARY_CODES, B_OPEN, B_WALL, P_SOMMERFELD_C, C_CM, C_DAMP, C_F, C_GV, C_LIQ, C_LV, C_P, C_SOLID, F_G, F_GVF,
-                     F_L, F_LVF, F_R1, F_R2, F_U, NC, NF, NPAR, P_ALPHA, P_DX, P_DZ, P_G, P_INFLOW_TOP,
+from .layout import (BOUNDARY_CODES, B_OPEN, B_WALL, P_SOMMERFELD_C, C_CM, C_DAMP, C_F, C_GV, C_LIQ, C_LV, C_P, C_SOLID, F_G,
+                     F_U, NC, NF, NPAR, P_ALPHA, P_DX, P_DZ, P_G, P_INFLOW_TOP,
                      P_INFLOW_U, P_NU, P_NUT_CS, P_RHO, P_THETA_MIN, P_VOF_REDIST, P_VOF_TVD, P_X0, P_Z0)
 
 SERIAL_BELOW = 60000   # cells: below this one thread beats two (parallel dispatch ~100 us per loop here)
@@ -488,7 +488,7 @@ class FlumeModel:
     def window_fields(self, i0: int, n: int) -> dict:
         """What :meth:`fields` gives for the columns i0 .. i0 + n - 1 only (u [n+1, nz], w [n, nz+1],
         F, solid [n, nz]), through one small transfer: the concurrent coupler reads its window
-        every step, and ``fields()`` copies the whole grid's 40 channels (~55 ms at the paper's grid)."""
+        every step, and ``fields()`` copies the whole grid's 40 channels (~30 ms a step at the paper's grid)."""
         g = self.grid
         if not (0 <= i0 and n >= 1 and i0 + n <= g.nx):
             raise ValueError(f"window_fields: columns {i0} .. {i0 + n - 1}; the flume has 0 .. {g.nx - 1}")

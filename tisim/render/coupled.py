@@ -82,7 +82,7 @@ def render_coupled(source, out) -> Path:
     return out
 
 
-def _water_at(g, st):
+def _water_at(g):
     """water(j, phase) -> (x, z, u, w, F, eta) for the states' row j: the staggered record's
     sample at the phase, or the concurrent run's own water stored with row j."""
     if "record" in g:
@@ -105,7 +105,7 @@ def fig5(f, k, path, zoom=(2.0, 16.0, -4.0, 4.0), view=(-16.0, 27.0, -15.0, 6.0)
     st = g["states"]
     wave = st["wave"][...]
     rows = np.nonzero(wave == wave.min())[0]   # the stage's first wave: where the stones move
-    water = _water_at(g, st)
+    water = _water_at(g)
     fig = _fig(12.8, 2.6 * len(rows) + 0.4)
     for r, j in enumerate(rows):
         phase = float(st["time"][j]) % 1.0
@@ -220,7 +220,7 @@ def evolution(f, path, view=(-16.0, 27.0, -10.0, 6.0), width_px: int = 860):
         if st is None:
             continue
         g = f[f"stages/{k}"]
-        water = _water_at(g, st) if "water" in g else None
+        water = _water_at(g) if "water" in g else None
         for j in range(st["pos"].shape[0]):
             pos = st["pos"][j]
             fig = _fig(width_px / 100, width_px / 100 * 0.42)
