@@ -121,3 +121,48 @@ def test_a_restart_from_the_end_of_the_spin_up_gives_the_same_stones(run, tmp_pa
             assert np.array_equal(a[f"stages/1/sea_steps/{name}"][...], b[f"stages/1/sea_steps/{name}"][...],
                                   equal_nan=True), name
         assert np.array_equal(a["stages/1/gauges/eta"][...], b["stages/1/gauges/eta"][...]), "the gauges once each"
+
+
+def test_the_stones_in_a_second_process_step_as_in_the_flumes_own():
+    """The overlapped loop (``coupling.concurrent.overlap``: the stones in a child process while
+    the flume makes its next step) on a one-way coupling, where the flume does not feel the stone:
+    the stone ends bit for bit where the one-process loop puts it, at the flume's clock."""
+    from tisim.coupling.scenarios import stone_in_current
+
+    one = stone_in_current(duration=1.0)
+    two = stone_in_current(duration=1.0, overlap=True)
+    for q in ("pos", "vel", "omega"):
+        assert np.array_equal(one["state"][q], two["state"][q]), (
+            f"the stone's {q} stepped in a second process differs from the one-process loop's by "
+            f"{np.abs(one['state'][q] - two['state'][q]).max():.3g}")
+    assert two["substeps"] == one["substeps"] and two["time"] == one["time"]
+    assert abs(two["time"] - 1.0) < 1e-9, "the stones' clock lands on the flume's"
+
+
+def test_the_stones_process_reports_a_stone_error_and_its_end():
+    """A failure in the child comes back as the stone model's own error with its message (a step
+    above the contact law's stable limit), and a child that died is named, not waited for."""
+    import tisim
+    from tisim.coupling.stone_process import StoneProcess
+    from tisim.dem.model import StoneError, StoneModel
+    from tisim.dem.options import StoneOptions
+    from tisim.options import parse
+
+    tisim.init()
+    o = parse(StoneOptions, dict(diameter=0.1, domain={"x": [0.0, 4.0], "z": [0.0, 4.0]},
+                                 fill={"region": [[1.0, 1.0], [2.0, 1.0], [2.0, 2.0], [1.0, 2.0]]}))
+    m = StoneModel(o)
+    m.set_stones([[1.5, 1.5]], 0.05)
+    p = StoneProcess(m, 16)
+    try:
+        p.load(m)
+        p.submit(np.zeros(16), 1, 10.0 * m.dt_crit, 0.0)
+        with pytest.raises(StoneError, match="above the stable limit"):
+            p.collect()
+        assert not p.pending
+        p._proc.kill()
+        p._proc.wait()
+        with pytest.raises(StoneError, match="ended unexpectedly"):
+            p.load(m)
+    finally:
+        p.close()

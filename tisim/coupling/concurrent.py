@@ -159,8 +159,12 @@ class ConcurrentCoupler(StaggeredCoupler):
         self.live = LiveFlow(flume.grid, (r[0] + self.c.x_toe, r[1] + self.c.x_toe, r[2], r[3]), self.c.x_toe)
         self.live.start(flume)
         self.flume = flume
+        from .stone_process import overlap_wanted
+
+        if self.loop is not None:
+            self.loop.close()
         self.loop = FlumeStoneLoop(flume, self.stones, self.live, self.porosity, self.section, self.c.x_toe,
-                                   self.o.guards, self.cc.porosity_every)
+                                   self.o.guards, self.cc.porosity_every, overlap=overlap_wanted(self.cc.overlap))
 
     def _flume_positions(self, s):
         return s["pos"] + np.array([self.c.x_toe, 0.0])
@@ -465,6 +469,8 @@ class ConcurrentCoupler(StaggeredCoupler):
             self.loop.substeps, self.loop.outside = self._substeps0, self._outside0
 
     def release(self):
+        if self.loop is not None:
+            self.loop.close()
         if self.live is not None:
             self.live.release()
             self.live = None
@@ -484,11 +490,13 @@ class FlumeStoneLoop:
     (started on the flume's fields); porosity, section: the :class:`StonePorosity` and
     :class:`SectionPorosity` that hand the stones' porous zone to the flume before each step
     (None: the stones do not act on the water, a one-way coupling); x_shift: the flume x of the
-    stones' x = 0 [m]; guards: the case's ``[guards]`` (checks every ``check_every`` steps).
+    stones' x = 0 [m]; guards: the case's ``[guards]`` (checks every ``check_every`` steps);
+    overlap: :meth:`advance` runs the stones in a second process (:mod:`.stone_process`) while
+    the flume makes its next step; the stones' state is the parent's again when it returns.
     """
 
     def __init__(self, flume, stones, live, porosity=None, section=None, x_shift: float = 0.0, guards=None,
-                 porosity_every: int = 1):
+                 porosity_every: int = 1, overlap: bool = False):
         self.flume, self.stones, self.live = flume, stones, live
         self.porosity_every = int(porosity_every)   # flume steps between porosity hand-overs
         self.porosity, self.section = porosity, section
@@ -496,17 +504,20 @@ class FlumeStoneLoop:
         self.guards = guards
         self.substeps = 0
         self.outside = 0    # the most stones seen outside the flow window at once
-        self.wall = dict(flume=0.0, stones=0.0, porosity=0.0)   # seconds spent in each part
+        # seconds spent in each part (overlapped: "stones" is the parent's wait for the child,
+        # "stones_process" the child's own stepping, most of it hidden behind the flume)
+        self.wall = dict(flume=0.0, stones=0.0, porosity=0.0)
         self.on_step = None  # called with the loop after each step where the stones moved
+        self.overlap = bool(overlap)
+        self.process = None  # the StoneProcess, started by the first overlapped advance
         stones.flow = live
 
-    def step(self, dt: float | None = None, stones: bool = True):
-        """One flume step (``dt`` [s], default the flume's own); ``stones=False``: the stones
-        are held (not stepped; their porosity stands) and the flume runs alone."""
-        from ..dem.model import StoneError
+    def _flume_step(self, dt, t_stones: float, stones: bool) -> float:
+        """The porosity hand-over (if the stones move), the flume step of ``dt`` (None: the
+        flume's own), the window's flow for the stones' step from ``t_stones``; returns dt."""
         from ..flume.model import FlumeError
 
-        f, m = self.flume, self.stones
+        f = self.flume
         clock = _time.perf_counter
         w0 = clock()
         try:
@@ -519,34 +530,53 @@ class FlumeStoneLoop:
                 f.check(self.guards)
         except FlumeError as exc:
             raise CouplingError(f"concurrent run, flume: {exc}") from exc
-        t0 = m.time
-        self.live.advance(f, t0, dt)
-        w2 = clock()
+        self.live.advance(f, t_stones, dt)
         self.wall["porosity"] += w1 - w0
-        self.wall["flume"] += w2 - w1
+        self.wall["flume"] += clock() - w1
+        return dt
+
+    def _stones_moved(self):
+        """After the stones' step: their porosity for the flume's next hand-over, the callback,
+        the count outside the window."""
+        w = _time.perf_counter()
+        s = self.stones.state()
+        if self.porosity is not None and (self.flume.step_count % self.porosity_every == 0):
+            self.porosity.update(s["pos"] + self.shift, s["radius"])
+        self.wall["porosity"] += _time.perf_counter() - w
+        if self.on_step is not None:
+            self.on_step(self)
+        self.outside = max(self.outside, count_outside(s["pos"], self.live.bounds))
+
+    def _substeps(self, dt: float) -> int:
+        return max(math.ceil(dt / self.stones.dt * (1 - 1e-12)), 1)
+
+    def step(self, dt: float | None = None, stones: bool = True):
+        """One flume step (``dt`` [s], default the flume's own); ``stones=False``: the stones
+        are held (not stepped; their porosity stands) and the flume runs alone."""
+        from ..dem.model import StoneError
+
+        m = self.stones
+        t0 = m.time
+        dt = self._flume_step(dt, t0, stones)
         if not stones:
             return
-        n = max(math.ceil(dt / m.dt * (1 - 1e-12)), 1)
+        w = _time.perf_counter()
+        n = self._substeps(dt)
         try:
             m.advance(n, dt / n)
         except StoneError as exc:
             raise CouplingError(f"concurrent run, stones: {exc}") from exc
         m.time = t0 + dt  # the stones' clock is the flume step's end (no drift from n additions)
         self.substeps += n
-        s = m.state()
-        w3 = clock()
-        if self.porosity is not None and (f.step_count % self.porosity_every == 0):
-            self.porosity.update(s["pos"] + self.shift, s["radius"])
-        self.wall["stones"] += w3 - w2
-        self.wall["porosity"] += clock() - w3
-        if self.on_step is not None:
-            self.on_step(self)
-        self.outside = max(self.outside, count_outside(s["pos"], self.live.bounds))
+        self.wall["stones"] += _time.perf_counter() - w
+        self._stones_moved()
 
     def advance(self, duration: float | None = None, steps: int | None = None, stones: bool = True):
         """``duration`` [s] of flume time (the last step shortened to land on it) or ``steps`` steps."""
         if (duration is None) == (steps is None):
             raise ValueError("advance: give duration (s) or steps, not both")
+        if stones and self.overlap:
+            return self._advance_overlapped(duration, steps)
         if steps is not None:
             for _ in range(int(steps)):
                 self.step(stones=stones)
@@ -554,3 +584,65 @@ class FlumeStoneLoop:
         t_end = self.flume.time + float(duration)
         while self.flume.time < t_end - 1e-9:
             self.step(min(self.flume.dt, t_end - self.flume.time), stones=stones)
+
+    def _advance_overlapped(self, duration, steps):
+        """:meth:`advance` with the stones in the child process: flume step k runs while the
+        child steps the stones through flume step k - 1, so the porosity handed over before step
+        k is that of the stones at the start of step k - 1 (one step more than :meth:`step`'s
+        lag); the stones' flow is the same.  On return the child's model is copied back."""
+        from ..dem.model import StoneError
+        from .stone_process import StoneProcess
+
+        f, m = self.flume, self.stones
+        clock = _time.perf_counter
+        if self.process is None:
+            self.process = StoneProcess(m, self.live.size)
+        p = self.process
+        p.load(m)
+        t_end = None if duration is None else f.time + float(duration)
+        left = None if steps is None else int(steps)
+        t_stones = m.time     # the stones' clock at the start of the flume step being made
+        pending = 0           # sub-steps of the child's current job (0: none)
+        try:
+            while (left > 0) if left is not None else (f.time < t_end - 1e-9):
+                dt = self._flume_step(None if left is not None else min(f.dt, t_end - f.time), t_stones, True)
+                if pending:
+                    self._take(pending)
+                pending = self._substeps(dt)
+                p.submit(self.live.flat, pending, dt, t_stones)
+                t_stones += dt
+                if left is not None:
+                    left -= 1
+            if pending:
+                self._take(pending)
+                pending = 0
+            w = clock()
+            m._restore(p.state_dict())   # lists, contact history, both buffers: the parent's again
+            self.wall["stones"] += clock() - w
+        except StoneError as exc:
+            raise CouplingError(f"concurrent run, stones (second process): {exc}") from exc
+        finally:
+            if pending:
+                p.drain()
+
+    def _take(self, n: int):
+        """Wait for the child's job of ``n`` sub-steps; its state into the parent's model (the
+        current state block and the flow samples: what reading the stones needs), then as after
+        a step."""
+        w = _time.perf_counter()
+        m = self.stones
+        st, aux, t, count, child_s = self.process.collect()
+        a = m._a
+        a.st[m._cur].from_numpy(st)
+        a.aux.from_numpy(aux)
+        m.time, m.step_count = t, count
+        self.substeps += n
+        self.wall["stones"] += _time.perf_counter() - w
+        self.wall["stones_process"] = self.wall.get("stones_process", 0.0) + child_s
+        self._stones_moved()
+
+    def close(self):
+        """Stop the stones' process (if one was started)."""
+        if self.process is not None:
+            self.process.close()
+            self.process = None

@@ -39,6 +39,7 @@ class LiveFlow:
         self.size = RECORD_HEADER + 4 * 2 * nx * nz + 2 * nx
         self._data = runtime.ndarray("coupling", "f", (self.size,))
         self.now = None   # (u, w, F, eta) of the window at the flume's current time
+        self.flat = None  # the last step's record as written to the kernel's array (numpy)
 
     @property
     def bounds(self) -> tuple[float, float, float, float]:
@@ -67,6 +68,7 @@ class LiveFlow:
         head = np.array([nx, nz, 2, self.x[0], self.z[0], self.dx, self.dz, 2.0 * dt, t0])
         flat = np.concatenate([head, u0.ravel(), u1.ravel(), w0.ravel(), w1.ravel(), acc[0].ravel(), acc[0].ravel(),
                                acc[1].ravel(), acc[1].ravel(), eta0, eta1])
+        self.flat = flat
         self._data.from_numpy(flat.astype(runtime.np_real()))
 
     def sample_now(self, x, z):

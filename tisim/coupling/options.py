@@ -72,6 +72,7 @@ class ConcurrentOptions:
     periods: int = opt(30, ge=1, doc="wave periods run together after the spin-up (30: the staggered case's 3 stages of 10 DEM waves at most)")
     smoothing: float = opt(0.5, ge=0.0, unit="D", doc="sigma of the Gaussian the stones' solid fractions are smoothed with on the flume grid, in stone diameters")
     porosity_every: int = opt(1, ge=1, doc="flume steps between hand-overs of the stones' porosity to the flume (1: every step; 4: the change of 4 steps in one, a quarter of the host-side hand-overs, ~20 ms each at the paper grid)")
+    overlap: str = opt("auto", choices=("auto", "on", "off"), doc="the stones step in a second process while the flume makes its next step (the porosity the flume sees one step further behind); auto: on a CPU backend with 2 or more cores unless tisim runs on one thread (a sweep's members); off: one process")
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -28,14 +28,16 @@ def current_flume(U: float = 0.5):
 
 
 def stone_in_current(U: float = 0.5, D: float = 0.1, s: float = 2.65, cd: float = 1.0, duration: float = 3.0,
-                     settle: float = 5.0) -> dict:
+                     settle: float = 5.0, overlap: bool = False) -> dict:
     """A stone of diameter D [m] and relative density s released at rest 1 m under the surface of
     :func:`current_flume`'s current after ``settle`` [s], stepped inside the flume's steps on the flow the
     flume computes (:class:`~tisim.coupling.live_flow.LiveFlow`, one-way) for ``duration`` [s].
     Returns its velocity, the flume's velocity at it (as the stone kernel reads it), the
     terminal sinking speed w_t = sqrt((s - 1) g pi D / (2 C_D)) and the error
     |v - (u + (0, -w_t))| / w_t, the sub-steps taken, the water's force on it
-    (``exchange.stone_fluid_forces``) and its buoyant weight (rho_s - rho) g pi D^2 / 4 [N/m]."""
+    (``exchange.stone_fluid_forces``) and its buoyant weight (rho_s - rho) g pi D^2 / 4 [N/m],
+    and its state (``state``: ``StoneModel.state()``).  ``overlap``: the stone steps in a second
+    process (``FlumeStoneLoop``'s overlapped advance)."""
     from ..dem.model import StoneModel
     from ..dem.options import StoneOptions
     from .concurrent import FlumeStoneLoop
@@ -53,8 +55,11 @@ def stone_in_current(U: float = 0.5, D: float = 0.1, s: float = 2.65, cd: float 
                                  flow={"kind": "still"}))
     m = StoneModel(o)
     m.set_stones([[10.0, -1.0]], 0.5 * D)
-    loop = FlumeStoneLoop(f, m, live)
-    loop.advance(duration=duration)
+    loop = FlumeStoneLoop(f, m, live, overlap=overlap)
+    try:
+        loop.advance(duration=duration)
+    finally:
+        loop.close()
     st = m.state()
     u, w = live.sample_now(*st["pos"][0])
     wt = math.sqrt((s - 1) * G * math.pi * D / (2 * cd))
@@ -67,4 +72,5 @@ def stone_in_current(U: float = 0.5, D: float = 0.1, s: float = 2.65, cd: float 
     return dict(vx=float(v[0]), vz=float(v[1]), u=float(u), w=float(w), w_t=wt,
                 error=float(np.hypot(*(v - want)) / wt), substeps=loop.substeps, dt_stones=m.dt,
                 force_x=float(force[0]), force_z=float(force[1]), inertia_force=float(np.hypot(*inertia)),
-                buoyant_weight=float((s - 1.0) * 1000.0 * G * math.pi * D * D / 4.0))
+                buoyant_weight=float((s - 1.0) * 1000.0 * G * math.pi * D * D / 4.0), state=st, time=m.time,
+                flume_time=f.time)
