@@ -52,7 +52,9 @@ TOLERANCE = {"still_tank.max_speed": ("abs", 1e-4), "dam_break.front": ("rel", 0
              # relative residual, which leaves full cells short of 1 by 7.8e-5 (CPU) and 8.7e-5
              # (llvmpipe) in this check, 1.2e-4 and 1.3-1.5e-4 at the test's 0.2 m/s
              "moving_porosity.mean_height": ("abs", 2e-5), "moving_porosity.worst_full": ("abs", 1e-4),
-             "concurrent_current.vx": ("abs", 2e-4), "concurrent_current.vz": ("rel", 2e-4)}
+             "concurrent_current.vx": ("abs", 2e-4), "concurrent_current.vz": ("rel", 2e-4),
+             # the water takes minus the stone's drag impulse: float32 sums of ~25 flume steps
+             "drag_exchange.vz": ("rel", 2e-4), "drag_exchange.mismatch": ("abs", 1e-5)}
 
 
 # ------------------------------------------------------------------ the checks (run in a child)
@@ -239,6 +241,21 @@ def check_concurrent_current(a):
     return dict(vx=r["vx"], vz=r["vz"], error=r["error"], substeps=r["substeps"])
 
 
+def check_drag_exchange(a):
+    """The same stone with the one exchange term (``coupling.concurrent.exchange = "drag"``): the
+    step kernel's drag impulse, the water's face forces in the predictor; its velocity and the
+    relative mismatch of the water's impulse against the stone's (round-off)."""
+    import numpy as np
+    import tisim
+
+    tisim.init(arch=a.arch, precision=a.precision)
+    from tisim.coupling.scenarios import stone_in_current
+
+    r = stone_in_current(D=0.2, duration=0.5, settle=1.0, exchange=True)
+    given, kept, held = r["impulse_given"], r["impulse_kept"], r["impulse_held"]
+    return dict(vx=r["vx"], vz=r["vz"], mismatch=float(np.hypot(*(given - held + kept)) / np.hypot(*given)))
+
+
 def check_stones(a, n):
     from tisim.bench import _grid, dem_throughput
 
@@ -318,6 +335,7 @@ CHECKS = {
     "stone_porosity": (check_stone_porosity, 120),
     "moving_porosity": (check_moving_porosity, 120),
     "concurrent_current": (check_concurrent_current, 120),
+    "drag_exchange": (check_drag_exchange, 120),
     "stones_1e5": (lambda a: check_stones(a, 20000 if a.dry else 100000), 150),
     "stones_1e6": (lambda a: check_stones(a, 50000 if a.dry else 1000000), 200),
     "flume_1600x448": (lambda a: check_flume(a, 2 if a.dry else 4), 150),

@@ -166,3 +166,64 @@ def test_the_stones_process_reports_a_stone_error_and_its_end():
             p.load(m)
     finally:
         p.close()
+
+
+def test_one_exchange_term_the_water_takes_minus_the_stones_drag():
+    """``exchange = "drag"``: a stone sinking through the flume's current at its terminal speed
+    receives a drag impulse equal to its buoyant weight x time plus its momentum, and the water
+    takes minus the same impulse, to round-off (the stone under water: every face beside it has
+    its momentum equation).  The stone still reaches the terminal velocity relative to the water."""
+    from tisim.coupling.scenarios import stone_in_current
+
+    r = stone_in_current(duration=3.0, exchange=True)
+    # the impulse of the last stones' step is held for the water's next step
+    given, kept = r["impulse_given"], r["impulse_kept"]
+    rel = np.hypot(*(given - r["impulse_held"] + kept)) / np.hypot(*given)
+    assert rel < 1e-12, (f"the water must take minus the stones' drag impulse: stones {given} N s/m, water {kept} "
+                         f"N s/m (relative mismatch {rel:.2e})")
+    # momentum: (m + m') dv/dt = drag - W (+ the inertia term, ~0 in a current): the drag's impulse
+    # is W t + (m + m') v_end; measured within 1.2 % (the water's reaction to the stone, w = -0.05
+    # m/s at it, gives the inertia term that the closed form leaves out)
+    mass = (2650.0 + 1000.0 * 0.2) * np.pi * 0.1 ** 2 / 4.0      # stone + added mass (C_a = C_M - 1)
+    want = np.array([mass * r["vx"], r["buoyant_weight"] * 3.0 + mass * r["vz"]])
+    assert np.all(np.abs(given - want) < 0.03 * np.abs(want)), (
+        f"the stone's drag impulse must be its momentum change plus W t: {given} against {want} N s/m")
+    # measured 5.5e-3 (one-way 1.3e-5): the water the stone pushes down (its own wake in its cell) is
+    # the velocity it reads; the issue's 2 % bound for the terminal speed
+    assert r["error"] < 2e-2, f"the stone still moves at u + (0, -w_t): error {r['error']:.2e} of w_t"
+
+
+def test_a_face_force_reaches_the_water_through_the_predictor_exactly():
+    """``FlumeModel.set_face_forces``: a force f on a face's water for one step changes the
+    predictor's velocity by f dt / (rho dx dz den) with den = gamma / beta (the implicit
+    resistance's denominator), i.e. the face's momentum by f dt, to round-off; faces beside dry
+    cells drop it, and the step after holds none."""
+    import tisim
+    from tisim.flume.layout import F_B, F_GVF, F_UT
+    from tisim.flume.model import FlumeModel
+    from tisim.flume.options import FlumeOptions
+    from tisim.options import parse
+
+    tisim.init()
+    f = FlumeModel(parse(FlumeOptions, dict(x=[0.0, 4.0], z=[-2.0, 1.0], dx=0.25, dz=0.25, water={"level": 0.0})))
+    sd = f.state_dict()
+    g = f.grid
+    fx, fz = np.zeros((g.nx + 1, g.nz)), np.zeros((g.nx, g.nz + 1))
+    fx[5, 3], fz[7, 4], fx[5, 10] = 120.0, -80.0, 50.0     # z-row 10 is above the water: dropped
+    kept_x, kept_z = f.face_force_applied()
+    assert kept_x[5, 3] and kept_z[7, 4] and not kept_x[5, 10]
+    f.step(0.01)
+    X0, Z0 = f.X.to_numpy(), f.Z.to_numpy()
+    f.load_state_dict(sd)
+    f.set_face_forces(fx, fz)
+    f.step(0.01)
+    X1, Z1 = f.X.to_numpy(), f.Z.to_numpy()
+    scale = f.options.density * g.dx * g.dz / 0.01
+    got_x = scale * (X1[F_UT] - X0[F_UT]) * X1[F_GVF] / X1[F_B]
+    got_z = scale * (Z1[F_UT] - Z0[F_UT]) * Z1[F_GVF] / Z1[F_B]
+    assert abs(got_x[5, 3] / 120.0 - 1.0) < 1e-10 and abs(got_z[7, 4] / -80.0 - 1.0) < 1e-10, (
+        f"the face's momentum must change by f dt: got {got_x[5, 3]:.6f}, {got_z[7, 4]:.6f} N against 120, -80")
+    got_x[5, 3] = got_z[7, 4] = 0.0
+    assert np.abs(got_x).max() < 1e-9 and np.abs(got_z).max() < 1e-9, "only the forced faces change, a dry one not"
+    f.step(0.01)   # one step only: the next holds none
+    assert not f.source_pending

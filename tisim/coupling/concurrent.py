@@ -75,6 +75,8 @@ class ConcurrentCoupler(StaggeredCoupler):
         self.sea_steps = []     # a stepwise sea: the section at the end of each step (dicts)
         self.gauge_t, self.gauge_eta = [], []   # a stepwise sea: the window's gauges at every flume step
         self.timings["porosity"] = 0.0
+        self.drag_exchange = None   # exchange = "drag": the water's side of the one exchange term
+        self._exchange_before = None  # a checkpoint's DragExchange.before (restore)
 
     # ------------------------------------------------------------------ the Simulation's protocol
     def describe(self) -> str:
@@ -150,6 +152,7 @@ class ConcurrentCoupler(StaggeredCoupler):
                                                    self.porosity)
         else:
             self.section = SectionPorosity(flume.porosity, zone, flume.grid, flume.options.viscosity, packed)
+        self.section.resistance = self.cc.exchange == "porous"   # "drag": the stones' drag is the water's
 
     def _start_loop(self, flume):
         """The stones' window on ``flume`` and the loop that steps them together."""
@@ -165,6 +168,20 @@ class ConcurrentCoupler(StaggeredCoupler):
             self.loop.close()
         self.loop = FlumeStoneLoop(flume, self.stones, self.live, self.porosity, self.section, self.c.x_toe,
                                    self.o.guards, self.cc.porosity_every, overlap=overlap_wanted(self.cc.overlap))
+        if self.cc.exchange == "drag":
+            from .exchange import DragExchange
+
+            de = DragExchange(flume.grid, self.c.x_toe)
+            self.stones.track_drag_impulse()
+            aux = self.stones._a.aux.to_numpy().astype(float)
+            if self._exchange_before is not None:   # a restart: the impulse held at the checkpoint again
+                de.last = np.asarray(self._exchange_before, float)
+                de.take(self.stones.state(), aux)
+                de.given[:] = 0.0     # counted before the checkpoint
+                self._exchange_before = None
+            else:
+                de.last = aux[:, 7:9].copy()
+            self.drag_exchange = self.loop.drag_exchange = de
 
     def _flume_positions(self, s):
         return s["pos"] + np.array([self.c.x_toe, 0.0])
@@ -233,6 +250,8 @@ class ConcurrentCoupler(StaggeredCoupler):
         mark = [next(marks)]
 
         cols = self._gauge_columns() if self.sea is not None else None
+        de = self.drag_exchange
+        given0 = (de.given.copy(), de.offered.copy(), de.applied.copy()) if de is not None else None
         n_gauge0 = len(self.gauge_t)
 
         def sample(loop):
@@ -252,7 +271,8 @@ class ConcurrentCoupler(StaggeredCoupler):
                 raise CouplingError(f"concurrent run, period {self.periods + 1}: {exc}") from exc
             states.append(self.stones.state())
             waters.append(tuple(np.array(a) for a in self.live.now))
-            exchanges.append(exchange(self.flume, self.stones, self.live, self.c.x_toe))
+            if de is None:
+                exchanges.append(exchange(self.flume, self.stones, self.live, self.c.x_toe))
         self.loop.on_step = None
         self.periods += 1
         self.wave = self.periods
@@ -298,6 +318,34 @@ class ConcurrentCoupler(StaggeredCoupler):
         if last:
             self._write_end(prof)
         return row
+
+    def _exchange_row(self, exchanges, start) -> dict:
+        """The row's exchange figures.  ``porous``: the porous resistance on the water against
+        Morison's drag on the stones (exchange.py) at the period's quarter points, the median of
+        each.  ``drag`` (one term): over the period, the stones' drag impulse and the part the
+        water kept, as mean forces [N/m], the mismatch |kept + offered| / |offered| of what was
+        handed to the water (lost at faces without a momentum equation: beside dry cells or
+        closed) and no per-cell figure (NaN).  ``start``: the exchange's totals at the period's
+        start."""
+        de = self.drag_exchange
+        if de is None:
+            return dict(exchange_mismatch=float(np.median([e["mismatch"] for e in exchanges])),
+                        exchange_cell_rms=float(np.median([e["cell_rms"] for e in exchanges])),
+                        drag_on_stones_x=float(np.median([abs(e["stones_x"]) for e in exchanges])),
+                        resistance_on_water_x=float(np.median([abs(e["water_x"]) for e in exchanges])))
+        given, offered, kept = de.given - start[0], de.offered - start[1], de.applied - start[2]
+        T = self.period
+        return dict(exchange_mismatch=float(np.hypot(*(offered + kept)) / max(np.hypot(*offered), 1e-300)),
+                    exchange_cell_rms=float("nan"), drag_on_stones_x=float(abs(given[0]) / T),
+                    resistance_on_water_x=float(abs(kept[0]) / T))
+
+    def model_states(self) -> dict:
+        """As the staggered coupler's, and the drag exchange's impulse taken before the last one
+        (so that a restart holds the same impulse for the water's next step)."""
+        models = super().model_states()
+        if self.drag_exchange is not None and self.drag_exchange.before is not None:
+            models["stones"]["arrays"]["coupler_exchange_before"] = self.drag_exchange.before
+        return models
 
     @property
     def sea(self):
@@ -451,6 +499,10 @@ class ConcurrentCoupler(StaggeredCoupler):
         return d
 
     def restore(self, models: dict, own: dict, result_path=None):
+        arrays = models["stones"]["arrays"]
+        if "coupler_exchange_before" in arrays:
+            models = dict(models, stones=dict(models["stones"], arrays=dict(arrays)))
+            self._exchange_before = np.asarray(models["stones"]["arrays"].pop("coupler_exchange_before"))
         super().restore(models, own, result_path)
         self.periods, self.t_start = int(own["periods"]), float(own["t_start"])
         self.spun_up = bool(own["spun_up"])
@@ -510,6 +562,7 @@ class FlumeStoneLoop:
         self.on_step = None  # called with the loop after each step where the stones moved
         self.overlap = bool(overlap)
         self.process = None  # the StoneProcess, started by the first overlapped advance
+        self.drag_exchange = None  # exchange.DragExchange: the stones' drag into the water (one term)
         stones.flow = live
 
     def _flume_step(self, dt, t_stones: float, stones: bool) -> float:
@@ -523,8 +576,11 @@ class FlumeStoneLoop:
         try:
             if self.porosity is not None and stones and f.step_count % self.porosity_every == 0:
                 f.set_porous_fields(**porous_fields(self.porosity, self.section))
-            w1 = clock()
             dt = f.dt if dt is None else float(dt)
+            de = self.drag_exchange
+            if de is not None and de.held:
+                f.set_face_forces(*de.forces(f, dt))
+            w1 = clock()
             f.step(dt)
             if self.guards is not None and f.step_count % self.guards.check_every == 0:
                 f.check(self.guards)
@@ -535,13 +591,16 @@ class FlumeStoneLoop:
         self.wall["flume"] += clock() - w1
         return dt
 
-    def _stones_moved(self):
-        """After the stones' step: their porosity for the flume's next hand-over, the callback,
-        the count outside the window."""
+    def _stones_moved(self, aux=None):
+        """After the stones' step: their porosity for the flume's next hand-over, their drag
+        impulse for the water's next step (``aux``: the model's, if the caller has it), the
+        callback, the count outside the window."""
         w = _time.perf_counter()
         s = self.stones.state()
         if self.porosity is not None and (self.flume.step_count % self.porosity_every == 0):
             self.porosity.update(s["pos"] + self.shift, s["radius"])
+        if self.drag_exchange is not None:
+            self.drag_exchange.take(s, aux if aux is not None else self.stones._a.aux.to_numpy())
         self.wall["porosity"] += _time.perf_counter() - w
         if self.on_step is not None:
             self.on_step(self)
@@ -606,16 +665,17 @@ class FlumeStoneLoop:
         try:
             while (left > 0) if left is not None else (f.time < t_end - 1e-9):
                 dt = self._flume_step(None if left is not None else min(f.dt, t_end - f.time), t_stones, True)
-                if pending:
-                    self._take(pending)
+                done = self._collect(pending) if pending else None
                 pending = self._substeps(dt)
-                p.submit(self.live.flat, pending, dt, t_stones)
+                p.submit(self.live.flat, pending, dt, t_stones)   # the child starts at once ...
                 t_stones += dt
+                if done is not None:
+                    self._take(*done)                             # ... while the host reads its last job
                 if left is not None:
                     left -= 1
             if pending:
-                self._take(pending)
-                pending = 0
+                done, pending = self._collect(pending), 0
+                self._take(*done)
             w = clock()
             m._restore(p.state_dict())   # lists, contact history, both buffers: the parent's again
             self.wall["stones"] += clock() - w
@@ -625,13 +685,19 @@ class FlumeStoneLoop:
             if pending:
                 p.drain()
 
-    def _take(self, n: int):
-        """Wait for the child's job of ``n`` sub-steps; its state into the parent's model (the
-        current state block and the flow samples: what reading the stones needs), then as after
-        a step."""
+    def _collect(self, n: int):
+        """Wait for the child's job of ``n`` sub-steps: (its result, n)."""
+        w = _time.perf_counter()
+        result = self.process.collect()
+        self.wall["stones"] += _time.perf_counter() - w
+        return result, n
+
+    def _take(self, result, n: int):
+        """A job's result (the child's current state block and flow samples: what reading the
+        stones needs) into the parent's model, then as after a step."""
         w = _time.perf_counter()
         m = self.stones
-        st, aux, t, count, child_s = self.process.collect()
+        st, aux, t, count, child_s = result
         a = m._a
         a.st[m._cur].from_numpy(st)
         a.aux.from_numpy(aux)
@@ -639,7 +705,7 @@ class FlumeStoneLoop:
         self.substeps += n
         self.wall["stones"] += _time.perf_counter() - w
         self.wall["stones_process"] = self.wall.get("stones_process", 0.0) + child_s
-        self._stones_moved()
+        self._stones_moved(aux)
 
     def close(self):
         """Stop the stones' process (if one was started)."""

@@ -1,9 +1,17 @@
 """The two sides of the water-stone momentum exchange in the concurrent coupler, cell by cell.
 
-The concurrent coupler keeps the porous model's resistance in the water (CADMAS-SURF's
-Sakakiyama-Kajima or van Gent law on the rubble's local fraction, section_porosity.py) and
-Morison's forces on the stones (tisim.dem.forcing).  They are not one term, so their mismatch
-is measured here (docs/coupling.md) instead of being assumed away:
+``coupling.concurrent.exchange = "porous"`` (the default) keeps the porous model's resistance
+in the water (CADMAS-SURF's Sakakiyama-Kajima or van Gent law on the rubble's local fraction,
+section_porosity.py) and Morison's forces on the stones (tisim.dem.forcing).  They are not one
+term, so their mismatch is measured here (docs/coupling.md) instead of being assumed away.
+``exchange = "drag"`` makes them one (:class:`DragExchange`, as unresolved CFD-DEM does): the
+stones' zone adds no resistance R, and the water of each face takes minus the drag impulse the
+stones received over a flume step (the step kernel sums it per stone), spread to the faces
+beside each stone's centre, in the next flume step (``FlumeModel.set_face_forces``).  The
+porous model's C_M (added mass in lambda) and gamma stay: the inertia and buoyancy on the stones
+are the pressure field's, which the water's equation holds through gamma.
+
+The mismatch of the porous exchange:
 
     water, per cell (the flume's momentum equation, cadmas.md eq. 2, lambda du/dt = ... - R u,
     times rho and the cell's volume; the x-faces' R u averaged to the cell, the z-faces' too):
@@ -86,6 +94,71 @@ def exchange(flume, stones, live, x_shift: float) -> dict:
                 stones_z=float(total_s[1]), cells=int(held.sum()),
                 mismatch=float(np.hypot(*(total_w + total_s)) / max(np.hypot(*total_s), 1e-300)),
                 cell_rms=float(np.sqrt(np.sum(dx ** 2 + dz ** 2)) / max(norm_s, 1e-300)))
+
+
+class DragExchange:
+    """The water's side of the one exchange term (``exchange = "drag"``; module docstring).
+
+    grid: the flume grid; x_shift: the flume x of the stones' x = 0 [m].  After each of the
+    stones' steps call :meth:`take` with their state and the model's ``aux`` (columns 7, 8: the
+    drag impulse received since the start, N s/m); before the flume's next step :meth:`forces`
+    gives the face forces for ``set_face_forces``.  Each stone's impulse goes to the two x-faces
+    of its centre's cell row (linear in x between them) and the two z-faces of its column (linear
+    in z): sum over faces = sum over stones, to round-off.  ``given`` [N s/m, x and z] totals the
+    stones' impulse, ``offered`` the part handed to the water so far (all but the impulse held
+    for its next step) and ``applied`` minus the part the water kept (faces with a momentum
+    equation: not beside a dry cell or a closed face)."""
+
+    def __init__(self, grid, x_shift: float = 0.0):
+        self.grid = grid
+        self.shift = float(x_shift)
+        self.last = None     # [n, 2] the cumulative impulse at the last take
+        self.before = None   # the same at the take before it (a checkpoint keeps it)
+        self.jx = np.zeros((grid.nx + 1, grid.nz))
+        self.jz = np.zeros((grid.nx, grid.nz + 1))
+        self.given = np.zeros(2)
+        self.offered = np.zeros(2)
+        self.applied = np.zeros(2)
+
+    def take(self, state, aux):
+        """The impulse the stones received since the last call, spread to the faces (held until
+        :meth:`forces`)."""
+        total = np.asarray(aux, float)[:, 7:9]
+        self.before = self.last if self.last is not None else np.zeros_like(total)
+        j = total - self.before
+        self.last = total.copy()
+        self.given += j.sum(axis=0)
+        ix, kx, wx, iz, kz, wz = self.faces(state["pos"])
+        for d in (0, 1):   # the second face of each pair takes the weight, the first the rest
+            np.add.at(self.jx, (ix + d, kx), (wx if d else 1.0 - wx) * j[:, 0])
+            np.add.at(self.jz, (iz, kz + d), (wz if d else 1.0 - wz) * j[:, 1])
+
+    def faces(self, pos):
+        """Per stone (stones' x, z [m]): the x-face column i0 (and i0 + 1), its cell row, the
+        weight of i0 + 1; the z-face row k0 (and k0 + 1), its cell column, the weight of k0 + 1."""
+        g = self.grid
+        x = (np.asarray(pos)[:, 0] + self.shift - g.x0) / g.dx
+        z = (np.asarray(pos)[:, 1] - g.z0) / g.dz
+        ix = np.clip(np.floor(x).astype(int), 0, g.nx - 1)
+        kz = np.clip(np.floor(z).astype(int), 0, g.nz - 1)
+        wx = np.clip(x - ix, 0.0, 1.0)
+        wz = np.clip(z - kz, 0.0, 1.0)
+        return ix, kz, wx, ix, kz, wz
+
+    def forces(self, flume, dt: float):
+        """(fx, fz) [N/m] on the faces' water for a flume step of ``dt`` [s]: minus the impulses
+        held, over dt; the held impulses are cleared and the part the step keeps is counted."""
+        fx, fz = -self.jx / dt, -self.jz / dt
+        mx, mz = flume.face_force_applied()
+        self.offered += np.array([self.jx.sum(), self.jz.sum()])
+        self.applied -= np.array([self.jx[mx].sum(), self.jz[mz].sum()])
+        self.jx = np.zeros_like(self.jx)
+        self.jz = np.zeros_like(self.jz)
+        return fx, fz
+
+    @property
+    def held(self) -> bool:
+        return bool(self.jx.any() or self.jz.any())
 
 
 def stone_fluid_forces(stones, parts: bool = False):

@@ -73,6 +73,7 @@ class ConcurrentOptions:
     smoothing: float = opt(0.5, ge=0.0, unit="D", doc="sigma of the Gaussian the stones' solid fractions are smoothed with on the flume grid, in stone diameters")
     porosity_every: int = opt(1, ge=1, doc="flume steps between hand-overs of the stones' porosity to the flume (1: every step; 4: the change of 4 steps in one, a quarter of the host-side hand-overs, ~20 ms each at the paper grid)")
     overlap: str = opt("auto", choices=("auto", "on", "off"), doc="the stones step in a second process while the flume makes its next step (the porosity the flume sees one step further behind); auto: on a CPU backend with 2 or more cores unless tisim runs on one thread (a sweep's members); off: one process")
+    exchange: str = opt("porous", choices=("porous", "drag"), doc="porous: the water feels the stones' zone through the porous law's resistance (calibrated on rubble), the stones Morison's forces, the mismatch measured; drag: one term, the water of each face takes minus the Morison drag the stones beside it received (unresolved CFD-DEM), the zone adds no resistance")
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -28,7 +28,7 @@ def current_flume(U: float = 0.5):
 
 
 def stone_in_current(U: float = 0.5, D: float = 0.1, s: float = 2.65, cd: float = 1.0, duration: float = 3.0,
-                     settle: float = 5.0, overlap: bool = False) -> dict:
+                     settle: float = 5.0, overlap: bool = False, exchange: bool = False) -> dict:
     """A stone of diameter D [m] and relative density s released at rest 1 m under the surface of
     :func:`current_flume`'s current after ``settle`` [s], stepped inside the flume's steps on the flow the
     flume computes (:class:`~tisim.coupling.live_flow.LiveFlow`, one-way) for ``duration`` [s].
@@ -37,7 +37,10 @@ def stone_in_current(U: float = 0.5, D: float = 0.1, s: float = 2.65, cd: float 
     |v - (u + (0, -w_t))| / w_t, the sub-steps taken, the water's force on it
     (``exchange.stone_fluid_forces``) and its buoyant weight (rho_s - rho) g pi D^2 / 4 [N/m],
     and its state (``state``: ``StoneModel.state()``).  ``overlap``: the stone steps in a second
-    process (``FlumeStoneLoop``'s overlapped advance)."""
+    process (``FlumeStoneLoop``'s overlapped advance).  ``exchange``: two-way by the one drag term
+    (:class:`~tisim.coupling.exchange.DragExchange`): then ``impulse_given`` (the stone's drag
+    impulse over the run, x and z [N s/m]), ``impulse_kept`` (the water's: minus it where kept) and
+    ``impulse_held`` (the last step's, which the water takes in its next step)."""
     from ..dem.model import StoneModel
     from ..dem.options import StoneOptions
     from .concurrent import FlumeStoneLoop
@@ -56,6 +59,12 @@ def stone_in_current(U: float = 0.5, D: float = 0.1, s: float = 2.65, cd: float 
     m = StoneModel(o)
     m.set_stones([[10.0, -1.0]], 0.5 * D)
     loop = FlumeStoneLoop(f, m, live, overlap=overlap)
+    if exchange:
+        from .exchange import DragExchange
+
+        m.track_drag_impulse()
+        loop.drag_exchange = DragExchange(f.grid)
+        loop.drag_exchange.last = m._a.aux.to_numpy().astype(float)[:, 7:9]
     try:
         loop.advance(duration=duration)
     finally:
@@ -73,4 +82,7 @@ def stone_in_current(U: float = 0.5, D: float = 0.1, s: float = 2.65, cd: float 
                 error=float(np.hypot(*(v - want)) / wt), substeps=loop.substeps, dt_stones=m.dt,
                 force_x=float(force[0]), force_z=float(force[1]), inertia_force=float(np.hypot(*inertia)),
                 buoyant_weight=float((s - 1.0) * 1000.0 * G * math.pi * D * D / 4.0), state=st, time=m.time,
-                flume_time=f.time)
+                flume_time=f.time, impulse_given=loop.drag_exchange.given if exchange else None,
+                impulse_kept=loop.drag_exchange.applied if exchange else None,
+                impulse_offered=loop.drag_exchange.offered if exchange else None,
+                impulse_held=np.array([loop.drag_exchange.jx.sum(), loop.drag_exchange.jz.sum()]) if exchange else None)

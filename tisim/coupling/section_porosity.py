@@ -57,6 +57,7 @@ class SectionPorosity:
 
     def __init__(self, static, zone, grid, viscosity: float, packed):
         self.static, self.zone, self.grid, self.nu = static, zone, grid, float(viscosity)
+        self.resistance = True   # False: the zone adds no R (the concurrent coupler's drag exchange)
         self.packed = tuple(float(p) for p in packed)
         if not all(p > 0.0 for p in self.packed):
             raise ValueError(f"SectionPorosity: packed fractions {self.packed}; allowed: > 0")
@@ -79,7 +80,9 @@ class SectionPorosity:
         gz = s.gz * (1.0 - fz * (1.0 - n))
         cm = np.where(s.a_por > 0.0, s.cm, np.where(fc > 0.0, z.inertia_coefficient, 0.0))
         r1x, r2x, r1z, r2z = s.r1x.copy(), s.r2x.copy(), s.r1z.copy(), s.r2z.copy()
-        if z.resistance == "sakakiyama":
+        if not self.resistance:
+            pass
+        elif z.resistance == "sakakiyama":
             r2x += 0.5 * z.drag_coefficient / g.dx * fx * fx * (1.0 - n)
             r2z += 0.5 * z.drag_coefficient / g.dz * fz * fz * (1.0 - n)
         else:

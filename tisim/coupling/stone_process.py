@@ -13,7 +13,7 @@ they move ~1e-3 D a step); the stones see the same flow as in one process.
 Protocol (pickled tuples over a socket pair; the child is ``python -m tisim.coupling.stone_process FD``,
 not a fork of a process that has started Taichi, and does not re-import the caller's script):
 
-    ("load", (state_dict, contact))   -> None             the child's model := the parent's
+    ("load", (state_dict, contact, morison)) -> None      the child's model := the parent's
     ("advance", (flow, n, dt, t0))    -> (st, aux, time, step_count, wall)   n equal steps over dt from t0
     ("state", None)                   -> state_dict       everything, for the parent's model
     ("stop", None)                    -> None
@@ -24,6 +24,7 @@ parent's run loop handles an interrupt and stops it) and exits when the parent's
 """
 from __future__ import annotations
 
+import contextlib
 import os
 import signal
 import socket
@@ -114,7 +115,7 @@ class StoneProcess:
 
     def load(self, model):
         """The child's model becomes ``model`` as it is now (state, lists, clock, contact law)."""
-        self._send("load", (model.state_dict(), getattr(model, "_contact", None)))
+        self._send("load", (model.state_dict(), getattr(model, "_contact", None), model._morison))
         self._reply()
 
     def submit(self, flow, n: int, dt: float, t0: float):
@@ -124,7 +125,7 @@ class StoneProcess:
         self.pending = True
 
     def collect(self):
-        """Wait for the submitted steps: (current state block [n, 9], aux [n, 7], time, step_count,
+        """Wait for the submitted steps: (current state block [n, 9], aux [n, 9], time, step_count,
         the child's seconds for them)."""
         return self._reply()
 
@@ -175,12 +176,13 @@ def _serve(conn):
                 import tisim
                 from ..dem.model import StoneModel
 
-                tisim.init("cpu", precision, threads=1)
+                with open(os.devnull, "w") as quiet, contextlib.redirect_stderr(quiet):
+                    tisim.init("cpu", precision, threads=1)   # Taichi's banner: the parent printed its own
                 flow = FlowBuffer(size)
                 model = StoneModel(options, seed=seed, flow=flow)
                 reply = None
             elif cmd == "load":
-                sd, contact = args
+                sd, contact, model._morison = args
                 model._contact = contact if contact is not None else options.contact
                 if model._a is not None and model.n == int(sd["scalars"]["n"]):
                     model._restore(sd)   # same arrays: no reallocation

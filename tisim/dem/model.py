@@ -22,7 +22,9 @@ Data layout (Taichi ndarrays, so every kernel is compiled once per process, not 
     st     f [2][n, 9]      per buffer: x, z, u, w, theta, omega, then the half kicks dt/2 a of
                             u, w, omega from the last step (m, m/s, rad, rad/s)
     prop   f [n, 4]         radius, mass, moment of inertia, fixed flag (m, kg/m, kg m)
-    aux    f [n, 7]         position at the last rebuild (2), held flow sample: u (2), Du/Dt (2), level
+    aux    f [n, 9]         position at the last rebuild (2), held flow sample: u (2), Du/Dt (2), level,
+                            the drag impulse received since the start (2; N s/m: the concurrent
+                            coupler's one exchange term, tisim/coupling/exchange.py)
     nb     i [2, n, M + 1]  per list slot: count, then the neighbour indices
     hist   f [2, n, M, 3]   per neighbour: tangential displacement xi, rolling-spring torque, the
                             contact's normal force of the last step (contact.contact_force)
@@ -69,7 +71,7 @@ N_DIAG = 15
 
 ND = ti.types.ndarray()
 # element types are taken from the arrays passed (float64 or float32 by tisim.init)
-V3 = V4 = V6 = V7 = V9 = F1 = ti.types.ndarray(ndim=1)
+V3 = V4 = V6 = V9 = F1 = ti.types.ndarray(ndim=1)
 I1 = ti.types.ndarray(dtype=ti.i32, ndim=1)
 
 
@@ -97,7 +99,7 @@ def _add_entry(lst: ti.template(), hist: ti.template(), lst_old: ti.template(), 
 
 
 @ti.kernel
-def _rebuild(st: V9, prop: V4, aux: V7, nb_old: I1, hist_old: V3, wn_old: I1, wh_old: V3,
+def _rebuild(st: V9, prop: V4, aux: V9, nb_old: I1, hist_old: V3, wn_old: I1, wh_old: V3,
              nb: I1, hist: V3, wn: I1, wh: V3, walls: V6, par: F1, cells: ND, items: ND,
              maxnb: ti.template(), serial: ti.template(), gpu: ti.template()) -> ti.i32:
     """New neighbour and wall lists (nb, hist, wn, wh) with history carried over from the old ones
@@ -379,6 +381,11 @@ def _one_step(si: ti.template(), so: ti.template(), prop: ti.template(), aux: ti
                                 + 0.5 * rho * c_d * 2.0 * ri * rel.norm() * rel)
                     madd = phi * rho * c_a * vol
                     iadd = phi * c_i * ii
+                    if ti.static(morison == 2):  # the drag's impulse, for the water's side of the exchange
+                        drag = phi * 0.5 * rho * c_d * 2.0 * ri * rel.norm() * rel
+                        a[7] += dt * drag[0]
+                        a[8] += dt * drag[1]
+                        aux[i] = a
             acc_i = f / (mi + madd)
             alpha = tq / (ii + iadd)
             vn = ti.Vector([s[2], s[3]]) + dt * acc_i
@@ -402,7 +409,7 @@ def _one_step(si: ti.template(), so: ti.template(), prop: ti.template(), aux: ti
 
 
 @ti.kernel
-def _step(si: V9, so: V9, prop: V4, aux: V7, nb: I1, hist: V3, link: I1, pf: V4, wn: I1, wh: V3, walls: V6,
+def _step(si: V9, so: V9, prop: V4, aux: V9, nb: I1, hist: V3, link: I1, pf: V4, wn: I1, wh: V3, walls: V6,
           par: F1, fdata: F1, dt: float, t: float, update_flow: ti.i32, maxnb: ti.template(), serial: ti.template(),
           buoyancy: ti.template(), morison: ti.template(), flow: ti.template(), cap: ti.template()) -> ti.i32:
     """One step si -> so (two parallel loops: pairs, stones); returns 1 if the lists need a rebuild."""
@@ -411,7 +418,7 @@ def _step(si: V9, so: V9, prop: V4, aux: V7, nb: I1, hist: V3, link: I1, pf: V4,
 
 
 @ti.kernel
-def _step_many(si: V9, so: V9, prop: V4, aux: V7, nb: I1, hist: V3, link: I1, pf: V4, wn: I1, wh: V3, walls: V6,
+def _step_many(si: V9, so: V9, prop: V4, aux: V9, nb: I1, hist: V3, link: I1, pf: V4, wn: I1, wh: V3, walls: V6,
                par: F1, fdata: F1, dt: float, t0: float, n_steps: ti.i32, step0: ti.i32, flow_every: ti.i32,
                maxnb: ti.template(), buoyancy: ti.template(), morison: ti.template(),
                flow: ti.template()) -> ti.i32:
@@ -656,7 +663,7 @@ class _Arrays:
 
         self.st = [a(fv(9), n), a(fv(9), n)]
         self.prop = a(fv(4), n)
-        self.aux = a(fv(7), n)
+        self.aux = a(fv(9), n)
         self.nb = [a("i", n * (maxnb + 1)), a("i", n * (maxnb + 1))]
         self.hist = [a(fv(3), n * maxnb), a(fv(3), n * maxnb)]
         self.wn = [a("i", n * (W + 1)), a("i", n * (W + 1))]
@@ -677,7 +684,7 @@ class _Arrays:
         """Blocks of this size, all zero (numpy; pairs stacked on a leading axis of 2)."""
         f, i = runtime.np_real(), np.int32
         n, m, w = self.n, self.maxnb, MAX_WALLS_PER_STONE
-        return dict(st=np.zeros((2, n, 9), f), prop=np.zeros((n, 4), f), aux=np.zeros((n, 7), f),
+        return dict(st=np.zeros((2, n, 9), f), prop=np.zeros((n, 4), f), aux=np.zeros((n, 9), f),
                     nb=np.zeros((2, n * (m + 1)), i), hist=np.zeros((2, n * m, 3), f),
                     wn=np.zeros((2, n * (w + 1)), i), wh=np.zeros((2, n * w, 3), f))
 
@@ -841,6 +848,13 @@ class StoneModel:
         self._cur, self._lst = 0, 0
         self.rebuild()
         return self
+
+    def track_drag_impulse(self, on: bool = True):
+        """Sum each stone's Morison drag impulse in ``aux`` columns 7, 8 [N s/m] while stepping
+        (the concurrent coupler's one exchange term); off by default (one write less a step)."""
+        if not self.options.forces.morison:
+            raise StoneError("track_drag_impulse: the stones have no Morison forces (stones.forces.morison = false)")
+        self._morison = 2 if on else 1
 
     def set_contact(self, **changes):
         """Change contact-law options for the following steps (e.g. ``friction=0.1`` while packing);

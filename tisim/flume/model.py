@@ -281,12 +281,49 @@ class FlumeModel:
             p[P_SOMMERFELD_C] = 2 * math.pi / k / o.waves.period
             self.par.from_numpy(p)
         self.Pc = self.Px = self.Pz = None  # pending porosity (set_porous_fields), allocated on first use
+        self.S = None                        # face forces of the next step (set_face_forces), allocated on first use
+        self.source_pending = False
         self._windows = {}  # window_fields' buffers by width
         self.porosity_pending = False
         from .probes import Probes
 
         self.probes = Probes(o)
         self._n_arrays += 2
+
+    # ------------------------------------------------------------------ forces from outside
+    def set_face_forces(self, fx, fz):
+        """Forces on the water [N per metre width] of each x-face [nx+1, nz] and z-face [nx, nz+1]
+        (positive along +x, +z), held over the next ``step()`` only: the momentum predictor adds
+        them where the face has its momentum equation (a face touching a liquid cell, not closed),
+        ``lambda u~ = lambda u + dt (... + f / (rho dx dz)) - dt R u~``.  Elsewhere they are
+        dropped (``face_force_applied`` says where they are kept)."""
+        g = self.grid
+        fx, fz = np.asarray(fx, float), np.asarray(fz, float)
+        if fx.shape != (g.nx + 1, g.nz) or fz.shape != (g.nx, g.nz + 1):
+            raise ValueError(f"set_face_forces: fx {fx.shape}, fz {fz.shape}; expected {(g.nx + 1, g.nz)}, "
+                             f"{(g.nx, g.nz + 1)} (the flume grid)")
+        if not (np.all(np.isfinite(fx)) and np.all(np.isfinite(fz))):
+            raise ValueError("set_face_forces: a force is NaN or Inf")
+        if self.S is None:
+            self.S = runtime.ndarray("flume", "f", (2, g.nx + 1, g.nz + 1))
+            self._n_arrays += 1
+        S = np.zeros((2, g.nx + 1, g.nz + 1))
+        scale = 1.0 / (self.options.density * g.dx * g.dz)
+        S[0, :, : g.nz] = fx * scale
+        S[1, : g.nx, :] = fz * scale
+        self.S.from_numpy(S.astype(runtime.np_real()))
+        self.source_pending = True
+
+    def face_force_applied(self):
+        """(x-faces, z-faces) boolean masks of the faces whose force the next step keeps: interior,
+        open (F_G > 0) and beside a cell with F >= 1/2, as the predictor tests (momentum.py)."""
+        C, X, Z = self.C.to_numpy(), self.X.to_numpy(), self.Z.to_numpy()
+        F = C[C_F]
+        mx = np.zeros(X[F_G].shape, bool)
+        mz = np.zeros(Z[F_G].shape, bool)
+        mx[1:-1] = (X[F_G][1:-1] > 0.0) & ((F[:-1] >= 0.5) | (F[1:] >= 0.5))
+        mz[:, 1:-1] = (Z[F_G][:, 1:-1] > 0.0) & ((F[:, :-1] >= 0.5) | (F[:, 1:] >= 0.5))
+        return mx, mz
 
     # ------------------------------------------------------------------ moving porosity
     def set_porous_fields(self, gv, gx, gz, cm, r1x, r2x, r1z, r2z, at_once: bool = False):
@@ -374,8 +411,10 @@ class FlumeModel:
         moving = self.porosity_pending
         if moving:
             moving_porosity.apply_faces(self.X, self.Z, self.Px, self.Pz, s, self.dims)
-        momentum.predictor(self.C, self.X, self.Z, self.par, self.bc, dt, self.no_slip, L, R, T, self.smagorinsky, self.advective, s,
-                           self.dims)
+        source = self.source_pending
+        momentum.predictor(self.C, self.X, self.Z, self.par, self.bc, self.S if source else self.X, dt, self.no_slip,
+                           L, R, T, self.smagorinsky, self.advective, source, s, self.dims)
+        self.source_pending = False
         pressure.assemble(self.C, self.X, self.Z, self.par, self.mg, self.lv, dt, L, R, T, s, self.dims)
         if moving:
             moving_porosity.continuity_source(self.C, self.Pc, self.par, dt, s, self.dims)

@@ -65,10 +65,15 @@ def _w_at(Z: ti.template(), i, k, nx, sgn_left, sgn_right):
 
 
 @ti.kernel
-def predictor(C: ND, X: ND, Z: ND, par: ND, bc: ND, dt: float, no_slip: ti.i32, left: ti.template(),
+def predictor(C: ND, X: ND, Z: ND, par: ND, bc: ND, S: ND, dt: float, no_slip: ti.i32, left: ti.template(),
               right: ti.template(), top: ti.template(), smagorinsky: ti.template(), advective: ti.template(),
-              serial: ti.template(), dims: ti.template()):
+              source: ti.template(), serial: ti.template(), dims: ti.template()):
     """u~, w~ and the pressure coefficient beta on every face that holds or touches water.
+
+    ``source``: S [2, nx + 1, nz + 1] holds an explicit force on the water of each x-face
+    (S[0, i, k]) and z-face (S[1, i, k]) per unit volume over rho [m/s^2], added where the face
+    has its momentum equation: lambda u~ = lambda u + dt (... + S) - dt R u~ (the stones' drag
+    of the concurrent coupler's one exchange term; FlumeModel.set_face_forces).
 
     ``advective`` (bits: 1 u-faces, 2 w-faces; flume.surface_momentum): on a face beside a cell
     that is not liquid (the free surface), the flux form less u times the discrete divergence of
@@ -135,7 +140,10 @@ def predictor(C: ND, X: ND, Z: ND, par: ND, bc: ND, dt: float, no_slip: ti.i32, 
             gv = X[F_GVF, i, k]
             damp = 0.5 * (C[C_DAMP, i - 1, k] + C[C_DAMP, i, k])
             den = lv + dt * (X[F_R1, i, k] + X[F_R2, i, k] * speed + gv * damp)
-            X[F_UT, i, k] = (lv * u + dt * (visc - adv)) / den
+            rhs = visc - adv
+            if ti.static(source):
+                rhs += S[0, i, k]
+            X[F_UT, i, k] = (lv * u + dt * rhs) / den
             X[F_B, i, k] = gv / den
         else:
             X[F_UT, i, k] = X[F_U, i, k]
@@ -170,7 +178,10 @@ def predictor(C: ND, X: ND, Z: ND, par: ND, bc: ND, dt: float, no_slip: ti.i32, 
             gv = Z[F_GVF, i, k]
             damp = 0.5 * (C[C_DAMP, i, k - 1] + C[C_DAMP, i, k])
             den = lv + dt * (Z[F_R1, i, k] + Z[F_R2, i, k] * speed + gv * damp)
-            Z[F_UT, i, k] = (lv * w + dt * (visc - adv - gv * g)) / den
+            rhs = visc - adv - gv * g
+            if ti.static(source):
+                rhs += S[1, i, k]
+            Z[F_UT, i, k] = (lv * w + dt * rhs) / den
             Z[F_B, i, k] = gv / den
         else:
             w_spray = Z[F_U, i, k]
