@@ -21,6 +21,11 @@ def test_members_are_every_combination_times_the_seeds():
                                       "friction=0.6_density=2650.0_seed1", "friction=0.6_density=2650.0_seed2"]
     assert m[1]["overrides"] == {"run": {"seed": 2}, "stones": {"contact": {"friction": 0.3}, "density": 2650.0}}
     assert parse_set("a.b=1, 2.5,true") == ("a.b", [1, 2.5, True])
+    assert parse_set('c.d=porous,"drag"') == ("c.d", ["porous", "drag"]), "a bare word is its string"
+    from tisim.errors import InputError
+
+    with pytest.raises(InputError, match="neither TOML"):
+        parse_set("a.b=[1")
 
 
 def test_a_sweep_of_four_tiny_members_on_a_local_cluster(tmp_path, capsys):

@@ -31,7 +31,8 @@ import numpy as np
 
 
 def parse_set(item: str) -> tuple[str, list]:
-    """``"a.b=1,2"`` -> ("a.b", [1, 2]) (each value read as TOML: numbers, true/false, "strings")."""
+    """``"a.b=1,2"`` -> ("a.b", [1, 2]) (each value read as TOML: numbers, true/false, "strings";
+    a bare word that is not TOML is the string itself, e.g. ``exchange=porous,drag``)."""
     key, sep, values = item.partition("=")
     if not sep or not key.strip() or not values.strip():
         from .errors import InputError
@@ -39,7 +40,16 @@ def parse_set(item: str) -> tuple[str, list]:
         raise InputError(f"--set {item!r}: expected KEY=V1,V2,... (e.g. stones.contact.friction=0.4,0.6)")
     out = []
     for v in values.split(","):
-        out.append(tomllib.loads(f"v = {v.strip()}")["v"])
+        v = v.strip()
+        try:
+            out.append(tomllib.loads(f"v = {v}")["v"])
+        except tomllib.TOMLDecodeError:
+            if not v or any(c in v for c in "\"'[]{}= "):
+                from .errors import InputError
+
+                raise InputError(f"--set {item!r}: the value {v!r} is neither TOML (a number, true/false, "
+                                 f"\"a string\") nor a bare word") from None
+            out.append(v)
     return key.strip(), out
 
 

@@ -271,8 +271,7 @@ class ConcurrentCoupler(StaggeredCoupler):
                 raise CouplingError(f"concurrent run, period {self.periods + 1}: {exc}") from exc
             states.append(self.stones.state())
             waters.append(tuple(np.array(a) for a in self.live.now))
-            if de is None:
-                exchanges.append(exchange(self.flume, self.stones, self.live, self.c.x_toe))
+            exchanges.append(exchange(self.flume, self.stones, self.live, self.c.x_toe, de))
         self.loop.on_step = None
         self.periods += 1
         self.wave = self.periods
@@ -289,12 +288,7 @@ class ConcurrentCoupler(StaggeredCoupler):
                    max_speed=float(np.hypot(*s["vel"].T).max()), outside_record=self.outside,
                    volume_error=float(d["volume_error"]), flume_steps=int(self.flume.step_count),
                    steps=int(self.substeps), dt=float(self.stones.dt), wall_s=wall, **self.peak.take(),
-                   # the porous resistance on the water against Morison's drag on the stones (exchange.py),
-                   # at the period's quarter points: the median of each
-                   exchange_mismatch=float(np.median([e["mismatch"] for e in exchanges])),
-                   exchange_cell_rms=float(np.median([e["cell_rms"] for e in exchanges])),
-                   drag_on_stones_x=float(np.median([abs(e["stones_x"]) for e in exchanges])),
-                   resistance_on_water_x=float(np.median([abs(e["water_x"]) for e in exchanges])))
+                   **self._exchange_row(exchanges, given0))
         if sea is not None:
             row.update(sea_step=k_sea + 1, hs=sea.heights[k_sea])
         self.history.append(row)
@@ -322,22 +316,20 @@ class ConcurrentCoupler(StaggeredCoupler):
     def _exchange_row(self, exchanges, start) -> dict:
         """The row's exchange figures.  ``porous``: the porous resistance on the water against
         Morison's drag on the stones (exchange.py) at the period's quarter points, the median of
-        each.  ``drag`` (one term): over the period, the stones' drag impulse and the part the
-        water kept, as mean forces [N/m], the mismatch |kept + offered| / |offered| of what was
-        handed to the water (lost at faces without a momentum equation: beside dry cells or
-        closed) and no per-cell figure (NaN).  ``start``: the exchange's totals at the period's
-        start."""
+        each.  ``drag`` (one term): the same medians of the stones' drag and of the force the
+        water takes in its next step, the mismatch over the period |kept + offered| / |offered|
+        of the impulse handed to the water (lost at faces without a momentum equation: beside
+        dry cells or closed) and no per-cell figure (NaN).  ``start``: the exchange's totals at
+        the period's start."""
+        rows = dict(drag_on_stones_x=float(np.median([abs(e["stones_x"]) for e in exchanges])),
+                    resistance_on_water_x=float(np.median([abs(e["water_x"]) for e in exchanges])))
         de = self.drag_exchange
         if de is None:
-            return dict(exchange_mismatch=float(np.median([e["mismatch"] for e in exchanges])),
-                        exchange_cell_rms=float(np.median([e["cell_rms"] for e in exchanges])),
-                        drag_on_stones_x=float(np.median([abs(e["stones_x"]) for e in exchanges])),
-                        resistance_on_water_x=float(np.median([abs(e["water_x"]) for e in exchanges])))
-        given, offered, kept = de.given - start[0], de.offered - start[1], de.applied - start[2]
-        T = self.period
-        return dict(exchange_mismatch=float(np.hypot(*(offered + kept)) / max(np.hypot(*offered), 1e-300)),
-                    exchange_cell_rms=float("nan"), drag_on_stones_x=float(abs(given[0]) / T),
-                    resistance_on_water_x=float(abs(kept[0]) / T))
+            return dict(rows, exchange_mismatch=float(np.median([e["mismatch"] for e in exchanges])),
+                        exchange_cell_rms=float(np.median([e["cell_rms"] for e in exchanges])))
+        offered, kept = de.offered - start[1], de.applied - start[2]
+        return dict(rows, exchange_mismatch=float(np.hypot(*(offered + kept)) / max(np.hypot(*offered), 1e-300)),
+                    exchange_cell_rms=float("nan"))
 
     def model_states(self) -> dict:
         """As the staggered coupler's, and the drag exchange's impulse taken before the last one

@@ -78,13 +78,18 @@ def stone_drag(state, live, grid, x_shift: float, rho: float, drag_coefficient: 
     return Fx, Fz
 
 
-def exchange(flume, stones, live, x_shift: float) -> dict:
+def exchange(flume, stones, live, x_shift: float, drag_exchange=None) -> dict:
     """Both sides of the exchange now (see the module docstring): totals [N/m] over the flume,
     the relative mismatch of the totals and the per-cell relative RMS (over the cells where
-    either side is not zero)."""
+    either side is not zero).  With a :class:`DragExchange` the water's side is the force its
+    next step takes (the held impulse over the last flume step)."""
     fo = stones.options.forces
-    wx, wz = porous_force(flume, flume.options.density)
     sx, sz = stone_drag(stones.state(), live, flume.grid, x_shift, fo.water_density, fo.drag_coefficient)
+    if drag_exchange is not None:
+        dt = flume.last_dt
+        return dict(stones_x=float(sx.sum()), stones_z=float(sz.sum()), water_x=-float(drag_exchange.jx.sum()) / dt,
+                    water_z=-float(drag_exchange.jz.sum()) / dt)
+    wx, wz = porous_force(flume, flume.options.density)
     held = (sx != 0.0) | (sz != 0.0) | (wx != 0.0) | (wz != 0.0)
     total_w = np.array([wx.sum(), wz.sum()])
     total_s = np.array([sx.sum(), sz.sum()])
