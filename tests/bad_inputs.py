@@ -201,6 +201,9 @@ def cases() -> list[Case]:
              ("--precision", "16", "info"), 2, ("--precision", "16")),
         Case("option: unknown command", "a command that does not exist",
              ("runn",), 2, ("runn",)),
+        Case("sweep: --set bad value", "a swept value that is neither TOML nor a bare word",
+             ("sweep", "{d}/cases/good.toml", "--set", "stones.density=[1", "--out", "{d}/sw"), 2,
+             ("--set", "neither TOML")),
     ]
     return c
 

@@ -227,3 +227,35 @@ def test_a_face_force_reaches_the_water_through_the_predictor_exactly():
     assert np.abs(got_x).max() < 1e-9 and np.abs(got_z).max() < 1e-9, "only the forced faces change, a dry one not"
     f.step(0.01)   # one step only: the next holds none
     assert not f.source_pending
+
+
+def test_an_impulse_at_the_surface_goes_down_to_the_water():
+    """DragExchange: a stone's impulse spread to faces beside dry cells (a stone at the surface)
+    goes down its column to the nearest face with a momentum equation; the water then keeps all
+    of it (to round-off), a column with no such face below loses it (counted)."""
+    from types import SimpleNamespace
+
+    from tisim.coupling.exchange import DragExchange
+    from tisim.grid import Grid
+
+    g = Grid(x0=0.0, z0=0.0, dx=1.0, dz=0.5, nx=4, nz=6)
+    de = DragExchange(g)
+    de.last = np.zeros((3, 2))
+    pos = np.array([[0.3, 2.2], [1.6, 1.1], [3.5, 0.2]])    # stones' centres (x, z) in m
+    de.take({"pos": pos}, np.c_[np.zeros((3, 7)), [[1.0, -2.0], [0.5, 0.25], [-1.0, 3.0]]])
+    assert np.allclose([de.jx.sum(), de.jz.sum()], de.given), "the faces hold the stones' impulse"
+    kept_x = np.zeros((5, 6), bool)
+    kept_z = np.zeros((4, 7), bool)
+    kept_x[1:4, :3] = True      # water up to z = 1.5 m in the inner columns; column x = 3-4 m dry
+    kept_z[:3, 1:3] = True
+    flume = SimpleNamespace(face_force_applied=lambda: (kept_x, kept_z))
+    jx0, jz0 = de.jx.copy(), de.jz.copy()
+    fx, fz = de.forces(flume, 0.1)
+    assert np.all(fx[~kept_x] == 0.0) and np.all(fz[~kept_z] == 0.0), "only faces with a momentum equation get a force"
+    lost_x = jx0[~kept_x & ~np.maximum.accumulate(kept_x, axis=1)].sum()
+    lost_z = jz0[~kept_z & ~np.maximum.accumulate(kept_z, axis=1)].sum()
+    assert abs(-fx.sum() * 0.1 - (jx0.sum() - lost_x)) < 1e-12 and abs(-fz.sum() * 0.1 - (jz0.sum() - lost_z)) < 1e-12
+    assert np.allclose(de.applied, -(de.offered - [lost_x, lost_z])), "what is not lost is kept, equal and opposite"
+    # lost: the third stone's (x = 3.5 m) z-impulse in the dry column and half its x-impulse (-0.5) on
+    # the closed end face x = 4 m; the first's (x = 0.3 m) share 0.7 of its x-impulse 1.0 on the end face x = 0
+    assert abs(lost_z - 3.0) < 1e-12 and abs(lost_x - 0.2) < 1e-12, (lost_x, lost_z)

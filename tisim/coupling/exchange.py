@@ -112,7 +112,8 @@ class DragExchange:
     in z): sum over faces = sum over stones, to round-off.  ``given`` [N s/m, x and z] totals the
     stones' impulse, ``offered`` the part handed to the water so far (all but the impulse held
     for its next step) and ``applied`` minus the part the water kept (faces with a momentum
-    equation: not beside a dry cell or a closed face)."""
+    equation; an impulse on a face beside cells that are not liquid goes down its column to the
+    nearest face that has one, :meth:`forces`)."""
 
     def __init__(self, grid, x_shift: float = 0.0):
         self.grid = grid
@@ -152,18 +153,36 @@ class DragExchange:
 
     def forces(self, flume, dt: float):
         """(fx, fz) [N/m] on the faces' water for a flume step of ``dt`` [s]: minus the impulses
-        held, over dt; the held impulses are cleared and the part the step keeps is counted."""
-        fx, fz = -self.jx / dt, -self.jz / dt
+        held, over dt.  An impulse held on a face without a momentum equation (beside cells that
+        are not liquid: a stone at the surface) goes to the nearest face below it in its column
+        that has one; only a column with none below loses it (counted).  The held impulses are
+        cleared."""
         mx, mz = flume.face_force_applied()
+        jx = np.where(mx, _down_to_kept(self.jx, mx), 0.0)   # the rest the predictor would drop
+        jz = np.where(mz, _down_to_kept(self.jz, mz), 0.0)
         self.offered += np.array([self.jx.sum(), self.jz.sum()])
-        self.applied -= np.array([self.jx[mx].sum(), self.jz[mz].sum()])
+        self.applied -= np.array([jx.sum(), jz.sum()])
         self.jx = np.zeros_like(self.jx)
         self.jz = np.zeros_like(self.jz)
-        return fx, fz
+        return -jx / dt, -jz / dt
 
     @property
     def held(self) -> bool:
         return bool(self.jx.any() or self.jz.any())
+
+
+def _down_to_kept(j, kept):
+    """``j`` [columns, rows] with each entry on a row where ``kept`` is False moved to the nearest
+    kept row below it in its column (unchanged where none is)."""
+    rows = np.arange(j.shape[1])
+    below = np.maximum.accumulate(np.where(kept, rows[None, :], -1), axis=1)   # nearest kept row <= k
+    move = (~kept) & (j != 0.0) & (below >= 0)
+    if not move.any():
+        return j
+    out = np.where(move, 0.0, j)
+    i, k = np.nonzero(move)
+    np.add.at(out, (i, below[i, k]), j[i, k])
+    return out
 
 
 def stone_fluid_forces(stones, parts: bool = False):
