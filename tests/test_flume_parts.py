@@ -144,8 +144,8 @@ def test_smagorinsky_eddy_viscosity_of_a_uniform_shear():
     X = m.X.to_numpy()
     X[F_U] = S * m.grid.zc()[None, :]
     m.X.from_numpy(X)
-    momentum.predictor(m.C, m.X, m.Z, m.par, m.bc, 1e-4, m.no_slip, m.left, m.right, m.top, True, m.advective, m.serial,
-                       m.dims)
+    momentum.predictor(m.C, m.X, m.Z, m.par, m.bc, m.X, 1e-4, m.no_slip, m.left, m.right, m.top, True, m.advective,
+                       False, m.serial, m.dims)
     nut = m.C.to_numpy()[C_NUT][5:15, 2:-2]
     want = cs ** 2 * 0.1 * 0.05 * S
     assert np.allclose(nut, want, rtol=1e-14, atol=0.0), f"nu_t {nut.mean():.4g}, largest relative error {np.abs(nut / want - 1).max():.2e}"
