@@ -21,7 +21,11 @@ The porosity handed to the flume in step 1 is that of the stones at t (they move
 stone diameter per flume step), so the two sides are one flume step apart, as in the usual
 explicit unresolved CFD-DEM.  The water feels the rubble through the porous model's resistance
 (the zone's law with the local fraction), the stones feel the water through Morison's drag and
-inertia and the buoyancy: the two are not the same term (docs/coupling.md reports the mismatch).
+inertia and the buoyancy: the two are not the same term (docs/coupling.md reports the mismatch);
+``coupling.concurrent.exchange = "drag"`` makes them one (exchange.DragExchange: the water takes
+minus the stones' drag impulse in its next step).  With ``overlap`` (default on a CPU with 2+
+cores) the stones step in a second process (stone_process.py) while the flume makes its next
+step, and the porosity the flume sees is one more step behind.
 
 Phases for the Simulation: ``prepare``, ``spin_up`` (the flume alone for
 ``coupling.concurrent.spin_up_periods``, the stones held), then ``wave_period`` (one wave period
