@@ -248,7 +248,7 @@ def test_an_impulse_at_the_surface_goes_down_to_the_water():
     kept_z = np.zeros((4, 7), bool)
     kept_x[1:4, :3] = True      # water up to z = 1.5 m in the inner columns; column x = 3-4 m dry
     kept_z[:3, 1:3] = True
-    flume = SimpleNamespace(face_force_applied=lambda: (kept_x, kept_z))
+    flume = SimpleNamespace(face_force_applied=lambda F=None, i0=0: (kept_x, kept_z))
     jx0, jz0 = de.jx.copy(), de.jz.copy()
     fx, fz = de.forces(flume, 0.1)
     assert np.all(fx[~kept_x] == 0.0) and np.all(fz[~kept_z] == 0.0), "only faces with a momentum equation get a force"

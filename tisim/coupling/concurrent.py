@@ -184,7 +184,7 @@ class ConcurrentCoupler(StaggeredCoupler):
                 de.given[:] = 0.0     # counted before the checkpoint
                 self._exchange_before = None
             else:
-                de.last = aux[:, 7:9].copy()
+                de.start(aux)
             self.drag_exchange = self.loop.drag_exchange = de
 
     def _flume_positions(self, s):
@@ -575,7 +575,7 @@ class FlumeStoneLoop:
             dt = f.dt if dt is None else float(dt)
             de = self.drag_exchange
             if de is not None and de.held:
-                f.set_face_forces(*de.forces(f, dt))
+                f.set_face_forces(*de.forces(f, dt, self.live.columns_F, int(self.live.ii[0])))
             w1 = clock()
             f.step(dt)
             if self.guards is not None and f.step_count % self.guards.check_every == 0:

@@ -126,6 +126,10 @@ class DragExchange:
         self.offered = np.zeros(2)
         self.applied = np.zeros(2)
 
+    def start(self, aux):
+        """Count the stones' impulse from now on (``aux``: the model's, columns 7, 8 the totals so far)."""
+        self.last = np.asarray(aux, float)[:, 7:9].copy()
+
     def take(self, state, aux):
         """The impulse the stones received since the last call, spread to the faces (held until
         :meth:`forces`)."""
@@ -134,30 +138,29 @@ class DragExchange:
         j = total - self.before
         self.last = total.copy()
         self.given += j.sum(axis=0)
-        ix, kx, wx, iz, kz, wz = self.faces(state["pos"])
+        i, k, wx, wz = self.faces(state["pos"])
         for d in (0, 1):   # the second face of each pair takes the weight, the first the rest
-            np.add.at(self.jx, (ix + d, kx), (wx if d else 1.0 - wx) * j[:, 0])
-            np.add.at(self.jz, (iz, kz + d), (wz if d else 1.0 - wz) * j[:, 1])
+            np.add.at(self.jx, (i + d, k), (wx if d else 1.0 - wx) * j[:, 0])
+            np.add.at(self.jz, (i, k + d), (wz if d else 1.0 - wz) * j[:, 1])
 
     def faces(self, pos):
-        """Per stone (stones' x, z [m]): the x-face column i0 (and i0 + 1), its cell row, the
-        weight of i0 + 1; the z-face row k0 (and k0 + 1), its cell column, the weight of k0 + 1."""
+        """Per stone (stones' x, z [m]): its cell (i, k), whose x-faces are i, i + 1 and z-faces
+        k, k + 1, and the weights of faces i + 1 and k + 1 (the centre's place in the cell)."""
         g = self.grid
         x = (np.asarray(pos)[:, 0] + self.shift - g.x0) / g.dx
         z = (np.asarray(pos)[:, 1] - g.z0) / g.dz
-        ix = np.clip(np.floor(x).astype(int), 0, g.nx - 1)
-        kz = np.clip(np.floor(z).astype(int), 0, g.nz - 1)
-        wx = np.clip(x - ix, 0.0, 1.0)
-        wz = np.clip(z - kz, 0.0, 1.0)
-        return ix, kz, wx, ix, kz, wz
+        i = np.clip(np.floor(x).astype(int), 0, g.nx - 1)
+        k = np.clip(np.floor(z).astype(int), 0, g.nz - 1)
+        return i, k, np.clip(x - i, 0.0, 1.0), np.clip(z - k, 0.0, 1.0)
 
-    def forces(self, flume, dt: float):
+    def forces(self, flume, dt: float, F=None, i0: int = 0):
         """(fx, fz) [N/m] on the faces' water for a flume step of ``dt`` [s]: minus the impulses
-        held, over dt.  An impulse held on a face without a momentum equation (beside cells that
+        held, over dt (``F``, ``i0``: the fill fraction of the columns from i0 the caller has read,
+        ``FlumeModel.face_force_applied``: faces outside those columns' interior then keep nothing).  An impulse held on a face without a momentum equation (beside cells that
         are not liquid: a stone at the surface) goes to the nearest face below it in its column
         that has one; only a column with none below loses it (counted).  The held impulses are
         cleared."""
-        mx, mz = flume.face_force_applied()
+        mx, mz = flume.face_force_applied(F, i0)
         jx = np.where(mx, _down_to_kept(self.jx, mx), 0.0)   # the rest the predictor would drop
         jz = np.where(mz, _down_to_kept(self.jz, mz), 0.0)
         self.offered += np.array([self.jx.sum(), self.jz.sum()])

@@ -40,6 +40,7 @@ class LiveFlow:
         self._data = runtime.ndarray("coupling", "f", (self.size,))
         self.now = None   # (u, w, F, eta) of the window at the flume's current time
         self.flat = None  # the last step's record as written to the kernel's array (numpy)
+        self.columns_F = None  # F of the window's columns, every row [nx, nz of the grid], now
 
     @property
     def bounds(self) -> tuple[float, float, float, float]:
@@ -49,6 +50,7 @@ class LiveFlow:
 
     def _read(self, flume):
         f = flume.window_fields(int(self.ii[0]), self.ii.size)  # the window's columns only
+        self.columns_F = f["F"]
         return window_values(f, self.grid, self.ii - self.ii[0], self.kk)
 
     def start(self, flume):

@@ -64,7 +64,7 @@ def stone_in_current(U: float = 0.5, D: float = 0.1, s: float = 2.65, cd: float 
 
         m.track_drag_impulse()
         loop.drag_exchange = DragExchange(f.grid)
-        loop.drag_exchange.last = m._a.aux.to_numpy().astype(float)[:, 7:9]
+        loop.drag_exchange.start(m._a.aux.to_numpy())
     try:
         loop.advance(duration=duration)
     finally:
@@ -84,5 +84,4 @@ def stone_in_current(U: float = 0.5, D: float = 0.1, s: float = 2.65, cd: float 
                 buoyant_weight=float((s - 1.0) * 1000.0 * G * math.pi * D * D / 4.0), state=st, time=m.time,
                 flume_time=f.time, impulse_given=loop.drag_exchange.given if exchange else None,
                 impulse_kept=loop.drag_exchange.applied if exchange else None,
-                impulse_offered=loop.drag_exchange.offered if exchange else None,
                 impulse_held=np.array([loop.drag_exchange.jx.sum(), loop.drag_exchange.jz.sum()]) if exchange else None)

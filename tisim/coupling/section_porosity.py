@@ -80,12 +80,10 @@ class SectionPorosity:
         gz = s.gz * (1.0 - fz * (1.0 - n))
         cm = np.where(s.a_por > 0.0, s.cm, np.where(fc > 0.0, z.inertia_coefficient, 0.0))
         r1x, r2x, r1z, r2z = s.r1x.copy(), s.r2x.copy(), s.r1z.copy(), s.r2z.copy()
-        if not self.resistance:
-            pass
-        elif z.resistance == "sakakiyama":
+        if self.resistance and z.resistance == "sakakiyama":
             r2x += 0.5 * z.drag_coefficient / g.dx * fx * fx * (1.0 - n)
             r2z += 0.5 * z.drag_coefficient / g.dz * fz * fz * (1.0 - n)
-        else:
+        elif self.resistance:   # van Gent
             a1, b1 = van_gent_coefficients(z, self.nu)
             r1x += fx * n * a1 * n
             r2x += fx * n * b1 * n * n

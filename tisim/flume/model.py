@@ -282,6 +282,7 @@ class FlumeModel:
             self.par.from_numpy(p)
         self.Pc = self.Px = self.Pz = None  # pending porosity (set_porous_fields), allocated on first use
         self.S = None                        # face forces of the next step (set_face_forces), allocated on first use
+        self._open_faces = None              # (x, z) faces open next step (face_force_applied), read once
         self.source_pending = False
         self._windows = {}  # window_fields' buffers by width
         self.porosity_pending = False
@@ -314,15 +315,25 @@ class FlumeModel:
         self.S.from_numpy(S.astype(runtime.np_real()))
         self.source_pending = True
 
-    def face_force_applied(self):
+    def face_force_applied(self, F=None, i0: int = 0):
         """(x-faces, z-faces) boolean masks of the faces whose force the next step keeps: interior,
-        open (F_G > 0) and beside a cell with F >= 1/2, as the predictor tests (momentum.py)."""
-        C, X, Z = self.C.to_numpy(), self.X.to_numpy(), self.Z.to_numpy()
-        F = C[C_F]
-        mx = np.zeros(X[F_G].shape, bool)
-        mz = np.zeros(Z[F_G].shape, bool)
-        mx[1:-1] = (X[F_G][1:-1] > 0.0) & ((F[:-1] >= 0.5) | (F[1:] >= 0.5))
-        mz[:, 1:-1] = (Z[F_G][:, 1:-1] > 0.0) & ((F[:, :-1] >= 0.5) | (F[:, 1:] >= 0.5))
+        open (F_G > 0) and beside a cell with F >= 1/2, as the predictor tests (momentum.py).
+        ``F``: the cells' fill fraction [n, nz] of columns i0 .. i0 + n - 1 as the caller already
+        read it (``window_fields``), to spare reading the grid; the masks are then False outside
+        the faces between those cells.  The open faces are kept on the host (the static geometry's,
+        or the last ``set_porous_fields``'), not read each call."""
+        g = self.grid
+        if self._open_faces is None:
+            self._open_faces = (self.X.to_numpy()[F_G] > 0.0, self.Z.to_numpy()[F_G] > 0.0)
+        ox, oz = self._open_faces
+        if F is None:
+            F, i0 = self.C.to_numpy()[C_F], 0
+        wet = np.asarray(F) >= 0.5
+        n = wet.shape[0]
+        mx = np.zeros((g.nx + 1, g.nz), bool)
+        mz = np.zeros((g.nx, g.nz + 1), bool)
+        mx[i0 + 1: i0 + n] = ox[i0 + 1: i0 + n] & (wet[:-1] | wet[1:])
+        mz[i0: i0 + n, 1:-1] = oz[i0: i0 + n, 1:-1] & (wet[:, :-1] | wet[:, 1:])
         return mx, mz
 
     # ------------------------------------------------------------------ moving porosity
@@ -364,6 +375,7 @@ class FlumeModel:
         gv_new = np.where(por.solid, por.gv, np.maximum(a["gv"], POROSITY_FLOOR))
         gx_new = np.where(por.gx > 0.0, a["gx"], 0.0)
         gz_new = np.where(por.gz > 0.0, a["gz"], 0.0)
+        self._open_faces = (gx_new > 0.0, gz_new > 0.0)   # F_G of the next step (and on)
         Px, Pz = moving_porosity.face_fields(gv_new, gx_new, gz_new, a["cm"], a["r1x"], a["r2x"], a["r1z"], a["r2z"])
         f = runtime.np_real()
         if at_once:
@@ -597,6 +609,7 @@ class FlumeModel:
         a, s = sd["arrays"], sd["scalars"]
         for name in ("C", "X", "Z", "stats"):
             getattr(self, name).from_numpy(np.asarray(a[name]))
+        self._open_faces = None
         self.porosity_pending = "Pc" in a
         if self.porosity_pending:
             if self.Pc is None:
