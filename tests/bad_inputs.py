@@ -104,7 +104,6 @@ CASE_FILES = {
     "sea_repeats_too_soon": ("irregular_calibration", {"flume": {"waves": {"repeat": 30.0}}}),
     "unknown_stone_shape": ("stones", {"stones": {"shape": {"kinds": ["block", "cube"]}}}),
     "clumps_too_elongated": ("stones", {"stones": {"shape": {"kinds": ["block"], "elongation": [1.2, 2.0]}}}),
-    "clumps_in_a_concurrent_case": ("revetment_concurrent", {"stones": {"shape": {"kinds": ["block"]}}}),
     "no_quick_table": ("stones", {}),
 }
 
@@ -239,8 +238,7 @@ def _names(k: str) -> tuple:
             "irregular_sea_staggered": ("flume.waves.theory", "'irregular'", "coupling.mode = 'concurrent'"),
             "sea_repeats_too_soon": ("flume.waves", "repeat = 30 s", "6 harmonics", "at least 10"),
             "unknown_stone_shape": ("stones.shape.kinds", "'cube'", "block"),
-            "clumps_too_elongated": ("stones.shape.elongation", "[1.2, 2.0]", "1.6"),
-            "clumps_in_a_concurrent_case": ("stones.shape", "concurrent coupler", "coupling.mode = 'staggered'")}
+            "clumps_too_elongated": ("stones.shape.elongation", "[1.2, 2.0]", "1.6")}
     return keys[k]
 
 

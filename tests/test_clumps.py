@@ -403,3 +403,40 @@ def test_the_papers_case_runs_with_clumps(tmp_path):
     pos = c.stones.bodies()["pos"]
     assert np.all(pos[:, 0] < 25.47) and np.all(pos[:, 1] > -14.5), "every clump stays in the section"
     c.release()
+
+
+@pytest.mark.slow
+def test_the_concurrent_case_runs_with_clumps(tmp_path, record_property):
+    """The concurrent paper case (quick) with clumps, one period after the spin-up: the flume sees
+    the clumps' union areas (the packed solid fraction of the section is a 2D packing's, not
+    the discs' sum with the overlaps counted twice), the water volume is kept, every clump stays
+    in the section, the moved-stone count counts clumps.  About 8 min here (the packing is 5)."""
+    from tisim.case import load_case
+    from tisim.scene import Scene
+    from tisim.simulation import Simulation
+    from helpers import merge
+
+    over = merge(PAPER_CLUMPS, {"coupling": {"concurrent": {"periods": 1}}})
+    sim = Simulation(Scene(load_case("revetment_concurrent", quick=True, overrides=over)).build(), tmp_path,
+                     log=lambda m: None)
+    summary = sim.run()
+    c = sim.model
+    d = summary.details
+    assert summary.status == "finished", summary.message
+    n_b = c.stones.n_bodies
+    assert n_b > 1000 and c.stones.n > 3 * n_b and d["stones"] == n_b, f"{n_b} clumps of {c.stones.n} discs"
+    cells = c.section.packed[0]
+    worst = max(abs(v) for v in d["volume_errors"])
+    info = c.stage_log[-1]["section"]
+    for name, value in (("clumps", n_b), ("packed solid fraction (cells)", cells), ("volume error", worst),
+                        ("moved > D", info["moved"]), ("x_e / D", info["x_e"] / 0.375)):
+        record_property(name, value)
+        print(f"{name}: {value}")
+    # a 2D packing of these clumps fills ~0.8 of the plane; their discs summed with the overlaps
+    # counted twice would give ~1.1 (the unweighted discs overcount a clump's area by 8 % and more)
+    assert 0.6 < cells < 0.95, f"packed solid fraction of the clumps' cells {cells:.3f}"
+    assert worst < 1e-4, f"water volume error {worst:.2e} in a period with the clumps moving (bound 1e-4)"
+    assert 0 <= info["moved"] <= n_b, f"moved stones counted per clump: {info}"
+    pos = c.stones.bodies()["pos"]
+    assert np.all(pos[:, 0] < 25.47) and np.all(pos[:, 1] > -14.5), "every clump stays in the section"
+    c.release()

@@ -34,6 +34,44 @@ def test_a_stone_in_a_steady_current_in_the_flume_reaches_the_morison_terminal_v
         f"in a steady current the force is all drag: the inertia part is {r['inertia_force']:.3g} N/m")
 
 
+
+@pytest.mark.parametrize("shape", [("pair", 1.5), ("block", 1.4)])
+def test_a_clump_in_the_flumes_current_sinks_at_the_terminal_velocity_of_its_projected_width(shape):
+    """A clump (issue 17; equivalent diameter 0.1 m, long axis horizontal) released in the flume's
+    0.5 m/s current: 3 s later it moves with the water and sinks at w_t = sqrt(2 (s - 1) g A /
+    (C_D W)), A the union's area, W its horizontal extent (the drag on the width projected
+    normal to the relative flow, shared by its discs), without turning (the drag is symmetric
+    about its centroid).  Measured: 5.7e-6 (pair), 7.2e-6 (block) of w_t; the water's force on
+    its discs, summed (``stone_fluid_forces``: the discs' area shares and projected widths, as
+    the step kernel), equals the buoyant weight to 2e-9 and 1.0e-6."""
+    from tisim.coupling.scenarios import stone_in_current
+
+    r = stone_in_current(U=0.5, D=0.1, duration=3.0, clump=shape)
+    assert r["error"] < 5e-5, (f"{shape[0]}: the clump must sink at u + (0, -w_t) with the drag on its projected width: "
+                               f"({r['vx']:.5f}, {r['vz']:.5f}) m/s, w_t = {r['w_t']:.5f} m/s ({r['error']:.1e} of w_t)")
+    assert abs(r["theta"]) < 1e-6, f"{shape[0]}: a symmetric clump in a uniform current turned by {r['theta']:.2e} rad"
+    fw = r["buoyant_weight"]
+    assert abs(r["force_z"] / fw - 1.0) < 1e-5 and abs(r["force_x"]) < 1e-2 * fw, (
+        f"{shape[0]}: the water's force on the clump's discs at its terminal velocity must be its buoyant weight "
+        f"{fw:.4f} N/m: got ({r['force_x']:.2e}, {r['force_z']:.6f}) N/m")
+
+
+def test_a_clump_steps_in_a_second_process_as_in_one_and_gives_the_water_its_drag():
+    """The overlapped loop carries the clump's rigid-body state back (its discs end bit for bit
+    where the one-process loop puts them), and with the one drag term the water takes minus the
+    impulse of the clump's discs to round-off (measured 5e-18)."""
+    from tisim.coupling.scenarios import stone_in_current
+
+    one = stone_in_current(duration=1.0, clump=("pair", 1.5))
+    two = stone_in_current(duration=1.0, clump=("pair", 1.5), overlap=True)
+    for q in ("pos", "vel", "omega", "theta"):
+        assert np.array_equal(one["state"][q], two["state"][q]), (
+            f"the clump's {q} stepped in a second process differs by {np.abs(one['state'][q] - two['state'][q]).max():.3g}")
+    r = stone_in_current(duration=3.0, clump=("pair", 1.5), exchange=True)
+    given, kept = r["impulse_given"], r["impulse_kept"]
+    rel = np.hypot(*(given - r["impulse_held"] + kept)) / np.hypot(*given)
+    assert rel < 1e-12, f"the water must take minus the clump's drag impulse: {given} against {kept} N s/m ({rel:.1e})"
+
 # the stepwise case (issue 15: an irregular sea raised in steps, active absorption at the maker)
 # cut to a spin-up of 2 periods and 2 periods together, one step of the sea each (Hs 1.5, 3 m);
 # the regular wave's concurrent case runs in the demo's test (test_demos.py)

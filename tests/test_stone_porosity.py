@@ -172,3 +172,33 @@ def test_bad_arguments_are_refused_with_the_value():
         sp.update([[0.0, 0.0], [np.nan, 0.0]], 0.1)
     with pytest.raises(ValueError, match="radii > 0"):
         sp.update([[0.0, 0.0], [1.0, 0.0]], [0.1, 0.0])
+
+
+def test_a_clumps_discs_add_up_to_its_union_not_their_sum():
+    """Clumps (issue 17): each disc weighted by its share of the union's area / pi r^2, the cells
+    hold the clump's union area (the overlaps counted once) wherever it lies, to 1e-14 of it
+    (measured ~1e-16; the shares add up to the union's area exactly), where the unweighted discs
+    overcount it by their lenses (by 8 % and more for these shapes)."""
+    from tisim.dem.clumps import make_clump, shape_template
+
+    rng = np.random.default_rng(5)
+    for name, elong in (("pair", 1.5), ("triangle", 1.0), ("block", 1.4)):
+        c = make_clump(*shape_template(name, elong), diameter=0.5)
+        w = c.shares / (math.pi * c.radii ** 2)
+        assert np.all((w > 0.0) & (w <= 1.0)), f"{name}: weights {w}"
+        sp = StonePorosity(GRID, len(c.radii), float(c.radii.max()), weights=w)
+        raw = StonePorosity(GRID, len(c.radii), float(c.radii.max()))
+        for _ in range(10):
+            t = rng.uniform(0.0, 2.0 * math.pi)
+            R = np.array([[math.cos(t), -math.sin(t)], [math.sin(t), math.cos(t)]])
+            pos = rng.uniform([-1.0, -0.5], [1.0, 0.5]) + c.offsets @ R.T
+            sp.update(pos, c.radii)
+            raw.update(pos, c.radii)
+            err = abs(sp.cell_area.sum() - c.area) / c.area
+            assert err < 1e-14, f"{name}: the cells hold {sp.cell_area.sum()!r} m^2 of a clump of {c.area!r} m^2 ({err:.1e})"
+            over = raw.cell_area.sum() / c.area - 1.0
+            assert over > 0.05, f"{name}: the unweighted discs should overcount the union (by {over:.3f})"
+    with pytest.raises(ValueError, match="weights of 2 stones"):
+        StonePorosity(GRID, 3, 0.2, weights=[0.5, 0.5])
+    with pytest.raises(ValueError, match="stone 1's 1.5"):
+        StonePorosity(GRID, 2, 0.2, weights=[0.5, 1.5])

@@ -66,10 +66,6 @@ def coupled_case_problems(c, flume, stones):
                    f"{w.period:g} s: {have:g} s); the sea's {len(w.steps)} steps of {w.step_duration:g} s from "
                    f"t = {w.step_start:g} s end at {need:g} s: give periods >= "
                    f"{math.ceil(need / w.period - 1e-9) - cc.spin_up_periods}")
-    if stones.shape is not None and c.mode == "concurrent":
-        yield ("stones.shape: clumps run in stone-only and staggered cases so far; the concurrent coupler's porous zone "
-               "and drag exchange take each disc as a stone (issue 17, part 5, open): remove [stones.shape] or use "
-               "coupling.mode = 'staggered'")
     names = [z.name for z in flume.porous]
     if c.porous_zone not in names:
         yield (f"coupling.porous_zone: got {c.porous_zone!r}; expected the name of a [[flume.porous]] zone "

@@ -134,7 +134,7 @@ class ConcurrentCoupler(StaggeredCoupler):
         self._start_loop(flume)
         self.t_start = self.stones.time
         s = self.stones.state()
-        self.stage, self.stage_pos0, self.stage_profile0 = 1, s["pos"].copy(), self.profile(s)
+        self.stage, self.stage_pos0, self.stage_profile0 = 1, self._stone_pos(s), self.profile(s)
         self.stage_log = [dict(stage=1, packed_fraction=list(self.section.packed), hot_start=self.c.steady.hot_start)]
         self.log(f"concurrent: {flume.describe()}; packed disc fractions (cells, x-, z-faces) "
                  + ", ".join(f"{p:.3f}" for p in self.section.packed))
@@ -144,12 +144,13 @@ class ConcurrentCoupler(StaggeredCoupler):
         """The stones' fractions on ``flume``'s grid and their map to its porous fields (the
         packed fractions measured now, or ``packed`` as a checkpoint kept them)."""
         from .section_porosity import SectionPorosity
-        from .stone_porosity import StonePorosity
+        from .stone_porosity import StonePorosity, clump_weights
 
         zone = next(z for z in self.o.flume.porous if z.name == self.c.porous_zone)
         s = self.stones.state()
         self.porosity = StonePorosity(flume.grid, self.stones.n, float(s["radius"].max()),
-                                      smoothing=self.cc.smoothing * self.D)
+                                      smoothing=self.cc.smoothing * self.D,
+                                      weights=clump_weights(self.stones))   # clumps: each disc's share of its union
         self.porosity.update(self._flume_positions(s), s["radius"])
         if packed is None:
             self.section = SectionPorosity.measure(flume.porosity, zone, flume.grid, flume.options.viscosity,
@@ -287,8 +288,8 @@ class ConcurrentCoupler(StaggeredCoupler):
         sea = self.sea
         k_sea = sea.step_at(flume_t0 + 0.5 * T) if sea is not None else 0   # the step of the period's middle
         row = dict(stage=1, wave=self.periods, t_over_T=(self.stones.time - self.t_start) / T, x_e=self.x_e(prof),
-                   eroded=areas["eroded"], deposited=areas["deposited"], moved=moved_more_than(self.pos0, s["pos"], self.D),
-                   moved_in_stage=moved_more_than(self.stage_pos0, s["pos"], self.D),
+                   eroded=areas["eroded"], deposited=areas["deposited"], moved=moved_more_than(self.pos0, self._stone_pos(s), self.D),
+                   moved_in_stage=moved_more_than(self.stage_pos0, self._stone_pos(s), self.D),
                    max_speed=float(np.hypot(*s["vel"].T).max()), outside_record=self.outside,
                    volume_error=float(d["volume_error"]), flume_steps=int(self.flume.step_count),
                    steps=int(self.substeps), dt=float(self.stones.dt), wall_s=wall, **self.peak.take(),
@@ -464,7 +465,7 @@ class ConcurrentCoupler(StaggeredCoupler):
 
     def _write_end(self, prof):
         s = self.stones.state()
-        info = dict(stage=1, waves=self.periods, x_e=self.x_e(prof), moved=moved_more_than(self.pos0, s["pos"], self.D),
+        info = dict(stage=1, waves=self.periods, x_e=self.x_e(prof), moved=moved_more_than(self.pos0, self._stone_pos(s), self.D),
                     **change_areas(self.x_grid, prof, self.profile0))
         self.stage_log[-1].update(section=info)
         if self.writer is not None:
@@ -478,7 +479,7 @@ class ConcurrentCoupler(StaggeredCoupler):
     def summary(self) -> dict:
         last = self.history[-1] if self.history else None
         nan = float("nan")
-        return dict(mode="concurrent", periods=self.periods, stones=self.stones.n,
+        return dict(mode="concurrent", periods=self.periods, stones=self.stones.n_bodies or self.stones.n,
                     x_e_final=last["x_e"] if last else nan, eroded=last["eroded"] if last else 0.0,
                     deposited=last["deposited"] if last else 0.0, moved=last["moved"] if last else 0,
                     stones_outside_window=self.outside, volume_errors=[h["volume_error"] for h in self.history],
@@ -689,14 +690,16 @@ class FlumeStoneLoop:
         return result, n
 
     def _take(self, result, n: int):
-        """A job's result (the child's current state block and flow samples: what reading the
-        stones needs) into the parent's model, then as after a step."""
+        """A job's result (the child's current state block, its clumps' bodies and flow samples:
+        what reading the stones needs) into the parent's model, then as after a step."""
         w = _time.perf_counter()
         m = self.stones
-        st, aux, t, count, child_s = result
+        st, aux, t, count, child_s, bodies = result
         a = m._a
         a.st[m._cur].from_numpy(st)
         a.aux.from_numpy(aux)
+        if bodies is not None:      # clumps: the rigid bodies' state too
+            a.bst.from_numpy(bodies)
         m.time, m.step_count = t, count
         self.substeps += n
         self.wall["stones"] += _time.perf_counter() - w

@@ -417,7 +417,7 @@ class StaggeredCoupler:
     def summary(self) -> dict:
         first = [h for h in self.history if h["stage"] == 1]
         last = self.history[-1] if self.history else None
-        return dict(stages=self.stage, waves=len(self.history), stones=self.stones.n,
+        return dict(stages=self.stage, waves=len(self.history), stones=self.stones.n_bodies or self.stones.n,
                     x_e_first_stage=first[-1]["x_e"] if first else float("nan"),
                     x_e_final=last["x_e"] if last else float("nan"),
                     eroded=last["eroded"] if last else 0.0, deposited=last["deposited"] if last else 0.0,

@@ -33,9 +33,11 @@ from ..dem.forcing import submerged_fraction_numpy
 from ..flume.layout import F_R1, F_R2, F_U
 
 
-def _drag(rho: float, drag_coefficient: float, radius, rel):
-    """Morison's drag 1/2 rho C_D D |u - v| (u - v) [N/m, n x 2] (tisim/dem/forcing.py)."""
-    return 0.5 * rho * drag_coefficient * (2.0 * radius)[:, None] * np.hypot(*rel.T)[:, None] * rel
+def _drag(rho: float, drag_coefficient: float, width, rel):
+    """Morison's drag 1/2 rho C_D W |u - v| (u - v) [N/m, n x 2] (tisim/dem/forcing.py), W the
+    disc's drag width [m] (its diameter; a clump's disc its share of the clump's projected width,
+    ``StoneModel.drag_widths``)."""
+    return 0.5 * rho * drag_coefficient * np.asarray(width, float)[:, None] * np.hypot(*rel.T)[:, None] * rel
 
 
 def porous_force(flume, rho: float):
@@ -58,17 +60,18 @@ def porous_force(flume, rho: float):
     return -rho * area * 0.5 * (rx[:-1] + rx[1:]), -rho * area * 0.5 * (rz[:, :-1] + rz[:, 1:])
 
 
-def stone_drag(state, live, grid, x_shift: float, rho: float, drag_coefficient: float):
+def stone_drag(state, live, grid, x_shift: float, rho: float, drag_coefficient: float, widths=None):
     """(F_x, F_z) [N/m, nx x nz]: Morison's drag on the stones, summed over the cells holding
     their centres, with the flow the stones read now (``live.sample_now``) and the submerged
-    fraction under the window's water level."""
+    fraction under the window's water level.  ``widths``: a callable giving each disc's drag
+    width for the relative flows (``StoneModel.drag_widths``; None: the diameters)."""
     pos, vel, r = state["pos"], state["vel"], state["radius"]
     u, w = live.sample_now(pos[:, 0], pos[:, 1])
     eta_cols = live.now[3]
     eta = np.interp(pos[:, 0], live.x, eta_cols)
     phi = submerged_fraction_numpy(pos[:, 1], r, eta)
     rel = np.stack([u, w], axis=1) - vel
-    f = _drag(rho, drag_coefficient, r, rel) * phi[:, None]
+    f = _drag(rho, drag_coefficient, 2.0 * r if widths is None else widths(rel), rel) * phi[:, None]
     i = np.floor((pos[:, 0] + x_shift - grid.x0) / grid.dx).astype(int)
     k = np.floor((pos[:, 1] - grid.z0) / grid.dz).astype(int)
     ok = (i >= 0) & (i < grid.nx) & (k >= 0) & (k < grid.nz)
@@ -84,7 +87,8 @@ def exchange(flume, stones, live, x_shift: float, drag_exchange=None) -> dict:
     either side is not zero).  With a :class:`DragExchange` the water's side is the force its
     next step takes (the held impulse over the last flume step)."""
     fo = stones.options.forces
-    sx, sz = stone_drag(stones.state(), live, flume.grid, x_shift, fo.water_density, fo.drag_coefficient)
+    sx, sz = stone_drag(stones.state(), live, flume.grid, x_shift, fo.water_density, fo.drag_coefficient,
+                        widths=stones.drag_widths)
     if drag_exchange is not None:
         dt = flume.last_dt
         return dict(stones_x=float(sx.sum()), stones_z=float(sz.sum()), water_x=-float(drag_exchange.jx.sum()) / dt,
@@ -204,9 +208,9 @@ def stone_fluid_forces(stones, parts: bool = False):
     r, v = s["radius"], s["vel"]
     phi = submerged_fraction_numpy(s["pos"][:, 1], r, aux[:, 6])
     rel = aux[:, 2:4] - v
-    vol = np.pi * r * r
+    vol = stones.disc_areas()     # pi r^2; a clump's disc: its share of the union's area
     inertia = phi[:, None] * fo.water_density * fo.inertia_coefficient * vol[:, None] * aux[:, 4:6]
-    drag = phi[:, None] * _drag(fo.water_density, fo.drag_coefficient, r, rel)
+    drag = phi[:, None] * _drag(fo.water_density, fo.drag_coefficient, stones.drag_widths(rel), rel)
     return (inertia, drag) if parts else inertia + drag
 
 

@@ -28,7 +28,8 @@ def current_flume(U: float = 0.5):
 
 
 def stone_in_current(U: float = 0.5, D: float = 0.1, s: float = 2.65, cd: float = 1.0, duration: float = 3.0,
-                     settle: float = 5.0, overlap: bool = False, exchange: bool = False) -> dict:
+                     settle: float = 5.0, overlap: bool = False, exchange: bool = False,
+                     clump: tuple | None = None) -> dict:
     """A stone of diameter D [m] and relative density s released at rest 1 m under the surface of
     :func:`current_flume`'s current after ``settle`` [s], stepped inside the flume's steps on the flow the
     flume computes (:class:`~tisim.coupling.live_flow.LiveFlow`, one-way) for ``duration`` [s].
@@ -36,7 +37,12 @@ def stone_in_current(U: float = 0.5, D: float = 0.1, s: float = 2.65, cd: float 
     terminal sinking speed w_t = sqrt((s - 1) g pi D / (2 C_D)) and the error
     |v - (u + (0, -w_t))| / w_t, the sub-steps taken, the water's force on it
     (``exchange.stone_fluid_forces``) and its buoyant weight (rho_s - rho) g pi D^2 / 4 [N/m],
-    and its state (``state``: ``StoneModel.state()``).  ``overlap``: the stone steps in a second
+    and its state (``state``: ``StoneModel.state()``).  ``clump``: (shape, elongation) of the
+    clump library (tisim/dem/clumps.py) instead of a disc, of equivalent diameter D, its long
+    axis horizontal: then the velocity is the body's, w_t = sqrt(2 (s - 1) g A / (C_D W)) with A
+    the union's area and W its horizontal extent (the projected width normal to the vertical
+    relative flow), the force the sum over its discs, and ``theta`` its final orientation [rad].
+    ``overlap``: the stone steps in a second
     process (``FlumeStoneLoop``'s overlapped advance).  ``exchange``: two-way by the one drag term
     (:class:`~tisim.coupling.exchange.DragExchange`): then ``impulse_given`` (the stone's drag
     impulse over the run, x and z [N s/m]), ``impulse_kept`` (the water's: minus it where kept) and
@@ -57,7 +63,16 @@ def stone_in_current(U: float = 0.5, D: float = 0.1, s: float = 2.65, cd: float 
                                          "drag_coefficient": cd, "water_density": 1000.0, "swl": 0.0},
                                  flow={"kind": "still"}))
     m = StoneModel(o)
-    m.set_stones([[10.0, -1.0]], 0.5 * D)
+    area, width = math.pi * D * D / 4.0, D
+    if clump is None:
+        m.set_stones([[10.0, -1.0]], 0.5 * D)
+    else:
+        from ..dem.clumps import ClumpSet, make_clump, shape_template
+
+        c = make_clump(*shape_template(clump[0], clump[1]), diameter=D)
+        m.set_clumps(ClumpSet([c], np.array([[10.0, -1.0]]), np.zeros(1)))
+        area = c.area
+        width = float(np.max(c.offsets[:, 0] + c.radii) - np.min(c.offsets[:, 0] - c.radii))
     loop = FlumeStoneLoop(f, m, live, overlap=overlap)
     if exchange:
         from .exchange import DragExchange
@@ -70,18 +85,20 @@ def stone_in_current(U: float = 0.5, D: float = 0.1, s: float = 2.65, cd: float 
     finally:
         loop.close()
     st = m.state()
-    u, w = live.sample_now(*st["pos"][0])
-    wt = math.sqrt((s - 1) * G * math.pi * D / (2 * cd))
+    body = m.bodies() if clump is not None else st
+    u, w = live.sample_now(*body["pos"][0])
+    wt = math.sqrt(2.0 * (s - 1) * G * area / (cd * width))
     want = np.array([float(u), float(w) - wt])
-    v = st["vel"][0]
+    v = body["vel"][0]
     from .exchange import stone_fluid_forces
 
-    inertia, drag = (p[0] for p in stone_fluid_forces(m, parts=True))
+    inertia, drag = (p.sum(axis=0) for p in stone_fluid_forces(m, parts=True))
     force = inertia + drag
     return dict(vx=float(v[0]), vz=float(v[1]), u=float(u), w=float(w), w_t=wt,
                 error=float(np.hypot(*(v - want)) / wt), substeps=loop.substeps, dt_stones=m.dt,
                 force_x=float(force[0]), force_z=float(force[1]), inertia_force=float(np.hypot(*inertia)),
-                buoyant_weight=float((s - 1.0) * 1000.0 * G * math.pi * D * D / 4.0), state=st, time=m.time,
+                buoyant_weight=float((s - 1.0) * 1000.0 * G * area), state=st, time=m.time,
+                theta=float(body["theta"][0]),
                 flume_time=f.time, impulse_given=loop.drag_exchange.given if exchange else None,
                 impulse_kept=loop.drag_exchange.applied if exchange else None,
                 impulse_held=np.array([loop.drag_exchange.jx.sum(), loop.drag_exchange.jz.sum()]) if exchange else None)

@@ -24,6 +24,14 @@ The gather runs on the cells the discs reach, the smoothing on those widened by 
 diffusion step, all in one kernel launch.  Overlapping discs are counted twice (the stone
 model's overlaps are ~1e-3 of a diameter).
 
+Clumps (issue 17).  The discs of a rigid clump overlap by design (a third of a disc and more),
+so each disc's area and covers are weighted by w_k = a_k / (pi r_k^2), its share a_k of the
+union's area (tisim/dem/clumps.py area_shares): the weighted areas of a clump add up to its
+union's area exactly (where no three discs meet), and the covers of a face by the clump to
+within the lens's part of it; where the clump straddles a cell boundary the area is put on
+each side by its discs' weighted areas, a local error that the smoothing over half a stone
+diameter spreads over the neighbouring cells (the total is kept).
+
 Smoothing.  Explicit conservative diffusion of each field (cells, x-faces, z-faces on their
 own lattices, no flux through the array's ends) for a time tau = sigma^2 / 2, which spreads a
 point into a Gaussian of standard deviation sigma per direction; the sum over the array is kept
@@ -96,10 +104,11 @@ def _bins(par: ti.template(), x0, x1, z0, z1):
 
 
 @ti.func
-def _gather(st: ti.template(), rad: ti.template(), par: ti.template(), cells: ti.template(),
+def _gather(st: ti.template(), rad: ti.template(), wt: ti.template(), par: ti.template(), cells: ti.template(),
             items: ti.template(), xa, xb, za, zb, kind: ti.template()):
     """Sum over the discs of the bins near [xa, xb] x [za, zb] of (kind 0) their area inside it,
-    (1) their cover of the x-face segment x = xa, za <= z <= zb, (2) of the z-face segment z = za."""
+    (1) their cover of the x-face segment x = xa, za <= z <= zb, (2) of the z-face segment z = za,
+    each times the disc's weight wt (1 for a disc alone; a clump's disc its area share / pi r^2)."""
     ia, ib, ka, kb, ncx = _bins(par, xa, xb, za, zb)
     s = 0.0
     for bz in range(ka, kb + 1):
@@ -108,11 +117,11 @@ def _gather(st: ti.template(), rad: ti.template(), par: ti.template(), cells: ti
             for q in range(cells[1, c], cells[1, c + 1]):
                 j = items[0, q]
                 if ti.static(kind == 0):
-                    s += disc_rectangle_area(st[j][0], st[j][1], rad[j], xa, xb, za, zb)
+                    s += wt[j] * disc_rectangle_area(st[j][0], st[j][1], rad[j], xa, xb, za, zb)
                 elif ti.static(kind == 1):
-                    s += disc_segment_cover(st[j][1], st[j][0], rad[j], xa, za, zb)
+                    s += wt[j] * disc_segment_cover(st[j][1], st[j][0], rad[j], xa, za, zb)
                 else:
-                    s += disc_segment_cover(st[j][0], st[j][1], rad[j], za, xa, xb)
+                    s += wt[j] * disc_segment_cover(st[j][0], st[j][1], rad[j], za, xa, xb)
     return s
 
 
@@ -148,7 +157,7 @@ def _diffuse(a: ti.template(), tmp: ti.template(), cx, cz, i0, i1, k0, k1, seria
 
 
 @ti.kernel
-def update_fields(st: ND, rad: ND, par: ND, cells: ND, items: ND, A: ND, LX: ND, LZ: ND, TA: ND, TX: ND, TZ: ND,
+def update_fields(st: ND, rad: ND, wt: ND, par: ND, cells: ND, items: ND, A: ND, LX: ND, LZ: ND, TA: ND, TX: ND, TZ: ND,
                   box: ND, cx: float, cz: float, steps: ti.template(), parallel: ti.template(),
                   serial: ti.template()):
     """The whole update in one launch (a launch costs ~100 us on the CPU here, more than the work
@@ -168,16 +177,16 @@ def update_fields(st: ND, rad: ND, par: ND, cells: ND, items: ND, A: ND, LX: ND,
     x0, z0, dx, dz = par[P_X0], par[P_Z0], par[P_DX], par[P_DZ]
     ti.loop_config(serialize=serial)
     for i, k in ti.ndrange((box[4], box[5]), (box[6], box[7])):
-        A[i, k] = _gather(st, rad, par, cells, items, x0 + i * dx, x0 + (i + 1) * dx, z0 + k * dz,
+        A[i, k] = _gather(st, rad, wt, par, cells, items, x0 + i * dx, x0 + (i + 1) * dx, z0 + k * dz,
                           z0 + (k + 1) * dz, 0)
     ti.loop_config(serialize=serial)
     for i, k in ti.ndrange((box[4], box[5] + 1), (box[6], box[7])):
         x = x0 + i * dx
-        LX[i, k] = _gather(st, rad, par, cells, items, x, x, z0 + k * dz, z0 + (k + 1) * dz, 1)
+        LX[i, k] = _gather(st, rad, wt, par, cells, items, x, x, z0 + k * dz, z0 + (k + 1) * dz, 1)
     ti.loop_config(serialize=serial)
     for i, k in ti.ndrange((box[4], box[5]), (box[6], box[7] + 1)):
         z = z0 + k * dz
-        LZ[i, k] = _gather(st, rad, par, cells, items, x0 + i * dx, x0 + (i + 1) * dx, z, z, 2)
+        LZ[i, k] = _gather(st, rad, wt, par, cells, items, x0 + i * dx, x0 + (i + 1) * dx, z, z, 2)
     for _ in ti.static(range(steps)):
         _diffuse(A, TA, cx, cz, box[8], box[9], box[10], box[11], serial)
         _diffuse(LX, TX, cx, cz, box[8], box[9] + 1, box[10], box[11], serial)
@@ -203,18 +212,28 @@ class StonePorosity:
     grid: the flume's :class:`~tisim.grid.Grid`; capacity: the most stones [count];
     max_radius: the largest disc radius [m]; smoothing: sigma of the Gaussian the fields are
     smoothed with [m] (default 0: exact, unsmoothed).  :meth:`update` takes positions [n, 2] and
-    radii [n] (numpy, m); the fractions are then in :attr:`cell_fraction` [nx, nz] (disc area /
+    radii [n] (numpy, m); weights: for clumps each disc's weight [capacity] (its area share /
+    pi r^2, fixed in the body: :func:`clump_weights`; default None, 1 each: discs alone); the fractions are then in :attr:`cell_fraction` [nx, nz] (disc area /
     cell area), :attr:`x_face_fraction` [nx + 1, nz] (covered length / dz) and
     :attr:`z_face_fraction` [nx, nz + 1] (covered length / dx).
     """
 
-    def __init__(self, grid: Grid, capacity: int, max_radius: float, smoothing: float = 0.0):
+    def __init__(self, grid: Grid, capacity: int, max_radius: float, smoothing: float = 0.0, weights=None):
         if capacity < 1:
             raise ValueError(f"StonePorosity: capacity = {capacity!r}; allowed: at least 1 stone")
         if not max_radius > 0.0:
             raise ValueError(f"StonePorosity: max_radius = {max_radius!r} m; allowed: > 0")
         if not smoothing >= 0.0:
             raise ValueError(f"StonePorosity: smoothing = {smoothing!r} m; allowed: >= 0")
+        if weights is not None:
+            weights = np.asarray(weights, float).reshape(-1)
+            bad = ~(np.isfinite(weights) & (weights >= 0.0) & (weights <= 1.0 + 1e-12))
+            if weights.size != capacity or bad.any():
+                at = int(np.flatnonzero(bad)[0]) if bad.any() else -1
+                raise ValueError(f"StonePorosity: weights of {weights.size} stones (capacity {capacity})"
+                                 + (f", stone {at}'s {float(weights[at])!r}" if at >= 0 else "")
+                                 + "; allowed: one per stone, 0 to 1 (a disc's share of its clump's area / its own)")
+        self.weights = weights
         runtime.ensure_init()
         self.grid, self.capacity, self.max_radius, self.smoothing = grid, int(capacity), float(max_radius), float(smoothing)
         g = grid
@@ -230,6 +249,7 @@ class StonePorosity:
         self._spare = (hx0 - 10.0 * h, hz0 - 10.0 * h)
         self.st = nd(ti.types.vector(2, runtime.real()), self.capacity)
         self.rad = nd("f", self.capacity)
+        self.wt = nd("f", self.capacity)
         self.items = nd("i", 2, self.capacity)
         self.cells = nd("i", 3, ncx * ncz + 1)
         self._cap = (sh.launch_cap(self.capacity), sh.launch_cap(ncx * ncz + 1))
@@ -244,10 +264,14 @@ class StonePorosity:
         self._boxes = nd("i", 12)
 
     def update(self, positions, radii) -> None:
-        """Recompute the fractions for discs at ``positions`` [n, 2] (x, z) with ``radii`` [n] [m]."""
+        """Recompute the fractions for discs at ``positions`` [n, 2] (x, z) with ``radii`` [n] [m]
+        (each disc's area and covers times its weight, if the set has weights)."""
         pos = np.asarray(positions, float).reshape(-1, 2)
         rad = np.broadcast_to(np.asarray(radii, float), (pos.shape[0],))
         n = pos.shape[0]
+        if self.weights is not None and n != self.weights.size:
+            raise ValueError(f"StonePorosity.update: {n} stones; the weights are for {self.weights.size}")
+        wts = np.ones(n) if self.weights is None else self.weights
         if n > self.capacity:
             raise ValueError(f"StonePorosity.update: {n} stones; allowed: at most capacity = {self.capacity}")
         ok = np.isfinite(pos).all(axis=1) & np.isfinite(rad) & (rad > 0.0)
@@ -267,8 +291,11 @@ class StonePorosity:
         st[:n], st[n:] = pos, self._spare
         r = np.zeros(self.capacity, dtype=f)
         r[:n] = rad
+        w = np.zeros(self.capacity, dtype=f)
+        w[:n] = wts
         self.st.from_numpy(st)
         self.rad.from_numpy(r)
+        self.wt.from_numpy(w)
         cap = self._cap if self.parallel else 0
         # the cells the discs reach (a section covers a few % of a flume): the gather runs there
         # only, and the smoothing on that box widened by a cell per diffusion step (the field
@@ -283,7 +310,7 @@ class StonePorosity:
         k1 = int(np.clip(np.floor((hi[1] - g.z0) / g.dz) + 1, k0, g.nz))
         box = (max(i0 - steps, 0), min(i1 + steps, g.nx), max(k0 - steps, 0), min(k1 + steps, g.nz))
         self._boxes.from_numpy(np.asarray(self._box + (i0, i1, k0, k1) + box, dtype=np.int32))
-        update_fields(self.st, self.rad, self.par, self.cells, self.items, self.A, self.LX, self.LZ, *self._tmp,
+        update_fields(self.st, self.rad, self.wt, self.par, self.cells, self.items, self.A, self.LX, self.LZ, *self._tmp,
                       self._boxes, cx, cz, steps, cap, self.serial)
         self._box = box
 
@@ -306,3 +333,12 @@ class StonePorosity:
     def z_face_fraction(self) -> np.ndarray:
         """Covered length / dx of each z-face, [nx, nz + 1]."""
         return self.LZ.to_numpy().astype(float) / self.grid.dx
+
+
+def clump_weights(stones) -> np.ndarray | None:
+    """Each disc's weight for :meth:`StonePorosity.update` [n]: its share of its clump's area /
+    pi r^2 (tisim/dem/clumps.py area_shares); None where the stones are discs alone."""
+    if not stones.n_bodies:
+        return None
+    r = stones.state()["radius"]
+    return np.clip(stones.disc_areas() / (np.pi * r * r), 0.0, 1.0)

@@ -14,7 +14,8 @@ Protocol (pickled tuples over a socket pair; the child is ``python -m tisim.coup
 not a fork of a process that has started Taichi, and does not re-import the caller's script):
 
     ("load", (state_dict, contact, morison)) -> None      the child's model := the parent's
-    ("advance", (flow, n, dt, t0))    -> (st, aux, time, step_count, wall)   n equal steps over dt from t0
+    ("advance", (flow, n, dt, t0))    -> (st, aux, time, step_count, wall, bst)   n equal steps over dt
+                                         from t0 (bst: the clumps' bodies, None for discs alone)
     ("state", None)                   -> state_dict       everything, for the parent's model
     ("stop", None)                    -> None
 
@@ -198,7 +199,7 @@ def _serve(conn):
                 model.time = t0 + dt   # FlumeStoneLoop.step's clock: no drift from n additions
                 a = model._a
                 reply = (a.st[model._cur].to_numpy(), a.aux.to_numpy(), model.time, model.step_count,
-                         time.perf_counter() - w)
+                         time.perf_counter() - w, a.bst.to_numpy() if model.n_bodies else None)
             elif cmd == "state":
                 reply = model.state_dict()
             elif cmd == "stop":

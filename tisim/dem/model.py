@@ -1123,6 +1123,41 @@ class StoneModel:
                     first=bp[:, CB_FIRST].astype(np.int64), count=bp[:, CB_COUNT].astype(np.int64),
                     fixed=bp[:, CB_FIXED].astype(np.int32))
 
+    def disc_areas(self) -> np.ndarray:
+        """Each disc's area for the water's forces [N] m^2: pi r^2 for a disc alone, a clump's
+        disc its share of the union's area (the step kernel's buoyancy and inertia volume)."""
+        if not self._nbody:
+            r = self._a.prop.to_numpy().astype(float)[:, 0]
+            return np.pi * r * r
+        return self._a.cl.to_numpy().astype(float)[:, 3].copy()
+
+    def drag_widths(self, rel) -> np.ndarray:
+        """Each disc's drag width [N] m for relative flows ``rel`` [N, 2] m/s (the step kernel's
+        ``_drag_width``): 2 r for a disc alone; a clump's disc its share, by diameter, of the
+        clump's projected width normal to the flow (its own 2 r where the flow is zero)."""
+        rel = np.asarray(rel, float).reshape(-1, 2)
+        r = self._a.prop.to_numpy().astype(float)[:, 0]
+        width = 2.0 * r
+        if not self._nbody:
+            return width
+        pos = self._a.st[self._cur].to_numpy().astype(float)[:, 0:2]
+        body = self._a.cl.to_numpy().astype(float)[:, 0].astype(np.int64)
+        bp = self._a.bprop.to_numpy().astype(float)
+        sp = np.hypot(*rel.T)
+        go = (bp[body, CB_COUNT] > 1) & (sp > 0.0)
+        nrm = np.stack([-rel[:, 1], rel[:, 0]], axis=1) / np.where(sp > 0.0, sp, 1.0)[:, None]
+        # every disc projected on every sibling's normal: a body's discs are contiguous, at most MAX_DISCS
+        first = bp[body, CB_FIRST].astype(np.int64)
+        count = bp[body, CB_COUNT].astype(np.int64)
+        lo, hi = np.full(len(r), np.inf), np.full(len(r), -np.inf)
+        for q in range(int(count.max())):
+            k = np.minimum(first + q, len(r) - 1)
+            has = q < count
+            proj = np.einsum("ij,ij->i", pos[k], nrm)
+            lo = np.where(has, np.minimum(lo, proj - r[k]), lo)
+            hi = np.where(has, np.maximum(hi, proj + r[k]), hi)
+        return np.where(go, (hi - lo) * 2.0 * r / bp[body, CB_DIAMETERS], width)
+
     def track_drag_impulse(self, on: bool = True):
         """Sum each stone's Morison drag impulse in ``aux`` columns 7, 8 [N s/m] while stepping
         (the concurrent coupler's one exchange term); off by default (one write less a step)."""
