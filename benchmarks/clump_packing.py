@@ -75,6 +75,10 @@ VARIANTS = {
 # the same clumps trimmed and resettled three times (the face slumps when the wall goes; each pass moves less)
 VARIANTS["clumps_3_passes"] = json.loads(json.dumps(VARIANTS["clumps"]))
 VARIANTS["clumps_3_passes"]["stones"]["settle"]["trim_passes"] = 3
+# the same clumps deposited without friction (mu = 0 while packing: the densest random packing
+# that gravity gives), the real law (mu = 0.8, mu_r = 0) restored before the trim
+VARIANTS["clumps_dense"] = json.loads(json.dumps(VARIANTS["clumps"]))
+VARIANTS["clumps_dense"]["stones"]["settle"]["friction"] = 0.0
 # the same clumps with the discs' rolling resistance (mu_r = 0.3): shape and the stand-in together
 VARIANTS["clumps_mu_r"] = json.loads(json.dumps(VARIANTS["clumps"]))
 VARIANTS["clumps_mu_r"]["stones"]["contact"]["rolling_friction"] = 0.3

@@ -49,11 +49,13 @@ TOLERANCE = {"still_tank.max_speed": ("abs", 1e-4), "dam_break.front": ("rel", 0
              # CUDA device's fast float32 functions are not llvmpipe's, hence the room
              "stone_porosity.area": ("rel", 1e-6), "stone_porosity.area_sq": ("rel", 1e-5),
              "stone_porosity.x_cover": ("rel", 1e-6), "stone_porosity.z_cover": ("rel", 1e-6),
+             "stone_porosity.weighted_area": ("rel", 1e-6),
              # float32: the heights sum 40 cells of F (1e-7 each); the solve stops at float32's 2e-6
              # relative residual, which leaves full cells short of 1 by 7.8e-5 (CPU) and 8.7e-5
              # (llvmpipe) in this check, 1.2e-4 and 1.3-1.5e-4 at the test's 0.2 m/s
              "moving_porosity.mean_height": ("abs", 2e-5), "moving_porosity.worst_full": ("abs", 1e-4),
              "concurrent_current.vx": ("abs", 2e-4), "concurrent_current.vz": ("rel", 2e-4),
+             "clump_current.vx": ("abs", 2e-4), "clump_current.vz": ("rel", 2e-4), "clump_current.theta": ("abs", 1e-6),
              # the water takes minus the stone's drag impulse: float32 sums of ~25 flume steps
              "drag_exchange.vz": ("rel", 2e-4), "drag_exchange.mismatch": ("abs", 1e-5)}
 
@@ -223,7 +225,8 @@ def check_clump_pile(a):
 def check_stone_porosity(a):
     """1500 seeded discs (the paper's D) over the paper's 400 x 112 flume grid, smoothed over D:
     the disc area, its square summed over the cells (a field fingerprint) and the covered face
-    lengths (tisim.coupling.StonePorosity)."""
+    lengths (tisim.coupling.StonePorosity); the area again with each disc weighted as a clump's
+    disc is (its share of the union / pi r^2: here seeded weights 0.6-1)."""
     import numpy as np
 
     import tisim
@@ -238,8 +241,12 @@ def check_stone_porosity(a):
     sp = StonePorosity(Grid(x0=0.0, z0=-22.1, dx=1.0, dz=0.25, nx=400, nz=112), 1500, 0.1875, smoothing=0.375)
     sp.update(pos, rad)
     area = sp.cell_area
+    w = rng.uniform(0.6, 1.0, 1500)
+    wp = StonePorosity(Grid(x0=0.0, z0=-22.1, dx=1.0, dz=0.25, nx=400, nz=112), 1500, 0.1875, smoothing=0.375, weights=w)
+    wp.update(pos, rad)
     return dict(area=float(area.sum()), area_sq=float((area ** 2).sum()), x_cover=float(sp.x_face_fraction.sum()),
-                z_cover=float(sp.z_face_fraction.sum()), discs=float((np.pi * rad ** 2).sum()))
+                z_cover=float(sp.z_face_fraction.sum()), discs=float((np.pi * rad ** 2).sum()),
+                weighted_area=float(wp.cell_area.sum()), weighted_discs=float((w * np.pi * rad ** 2).sum()))
 
 
 def check_moving_porosity(a):
@@ -271,6 +278,18 @@ def check_concurrent_current(a):
 
     r = stone_in_current(D=0.2, duration=0.5, settle=1.0)
     return dict(vx=r["vx"], vz=r["vz"], error=r["error"], substeps=r["substeps"])
+
+
+def check_clump_current(a):
+    """A clump (block, elongation 1.4, equivalent D = 0.2 m) in the same current: its body's
+    velocity and orientation after 0.5 s (the clump pass, the projected-width drag)."""
+    import tisim
+
+    tisim.init(arch=a.arch, precision=a.precision)
+    from tisim.coupling.scenarios import stone_in_current
+
+    r = stone_in_current(D=0.2, duration=0.5, settle=1.0, clump=("block", 1.4))
+    return dict(vx=r["vx"], vz=r["vz"], theta=r["theta"], error=r["error"], substeps=r["substeps"])
 
 
 def check_drag_exchange(a):
@@ -368,6 +387,7 @@ CHECKS = {
     "stone_porosity": (check_stone_porosity, 120),
     "moving_porosity": (check_moving_porosity, 120),
     "concurrent_current": (check_concurrent_current, 120),
+    "clump_current": (check_clump_current, 150),
     "drag_exchange": (check_drag_exchange, 120),
     "stones_1e5": (lambda a: check_stones(a, 20000 if a.dry else 100000), 150),
     "stones_1e6": (lambda a: check_stones(a, 50000 if a.dry else 1000000), 200),

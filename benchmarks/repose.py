@@ -83,6 +83,10 @@ VARIANTS = {
     "angular_clumps": dict(mu_r=0.0, spacing=1.05, shape={"kinds": ["block", "triangle"], "elongation": [1.2, 1.5],
                                                           "angularity": 1.0}),
     "rocks": dict(mu_r=0.0, spacing=1.05, shape={"kinds": ["rock3", "rock4"], "elongation": [1.2, 1.5]}),
+    # the most non-convex shapes of the library: two discs overlapping by 0.2 radii (dimers) and
+    # three by 0.1 (trimers); interlocking grows with non-convexity (Saint-Cyr et al. 2012, EPL 98, 44008)
+    "dimers": dict(mu_r=0.0, spacing=1.05, shape={"kinds": ["pair"], "elongation": [1.9, 1.9]}),
+    "trimers": dict(mu_r=0.0, spacing=1.05, shape={"kinds": ["triangle"], "angularity": 1.0}),
 }
 
 

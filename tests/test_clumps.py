@@ -410,7 +410,9 @@ def test_the_concurrent_case_runs_with_clumps(tmp_path, record_property):
     """The concurrent paper case (quick) with clumps, one period after the spin-up: the flume sees
     the clumps' union areas (the packed solid fraction of the section is a 2D packing's, not
     the discs' sum with the overlaps counted twice), the water volume is kept, every clump stays
-    in the section, the moved-stone count counts clumps.  About 8 min here (the packing is 5)."""
+    in the section, the moved-stone count counts clumps.  About 8 min here (the packing is 5).
+    Measured (seed 2002): 1508 clumps, solid fraction 0.857, volume error 2.8e-8, 4 clumps moved
+    more than D, x_e/D +0.07."""
     from tisim.case import load_case
     from tisim.scene import Scene
     from tisim.simulation import Simulation
@@ -432,9 +434,10 @@ def test_the_concurrent_case_runs_with_clumps(tmp_path, record_property):
                         ("moved > D", info["moved"]), ("x_e / D", info["x_e"] / 0.375)):
         record_property(name, value)
         print(f"{name}: {value}")
-    # a 2D packing of these clumps fills ~0.8 of the plane; their discs summed with the overlaps
-    # counted twice would give ~1.1 (the unweighted discs overcount a clump's area by 8 % and more)
-    assert 0.6 < cells < 0.95, f"packed solid fraction of the clumps' cells {cells:.3f}"
+    # measured 0.857 (seed 2002): a dense 2D packing; the same discs summed without the weights
+    # would give ~1.2, more than the cells hold (a triangle's discs have 1.32 of its union's
+    # area, a block's 1.40-1.80)
+    assert 0.75 < cells < 0.95, f"packed solid fraction of the clumps' cells {cells:.3f}"
     assert worst < 1e-4, f"water volume error {worst:.2e} in a period with the clumps moving (bound 1e-4)"
     assert 0 <= info["moved"] <= n_b, f"moved stones counted per clump: {info}"
     pos = c.stones.bodies()["pos"]

@@ -54,7 +54,8 @@ def test_backend_is_what_was_asked_for():
 
 
 @pytest.mark.parametrize("name", ["still_tank", "dam_break", "porous_dam_break", "wave_maker", "column_collapse", "pile",
-                                  "clump_pile", "stone_porosity", "moving_porosity", "concurrent_current", "drag_exchange"])
+                                  "clump_pile", "stone_porosity", "moving_porosity", "concurrent_current", "clump_current",
+                                  "drag_exchange"])
 def test_quick_case_agrees_with_the_cpu(name, record_property):
     """The quick case on the backend against the CPU, both float32: still tank at rest, dam
     break front and wall height, Lin (1998) surface RMS at 0.35 and 0.75 s, the wave maker's

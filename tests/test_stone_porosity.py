@@ -178,7 +178,7 @@ def test_a_clumps_discs_add_up_to_its_union_not_their_sum():
     """Clumps (issue 17): each disc weighted by its share of the union's area / pi r^2, the cells
     hold the clump's union area (the overlaps counted once) wherever it lies, to 1e-14 of it
     (measured ~1e-16; the shares add up to the union's area exactly), where the unweighted discs
-    overcount it by their lenses (by 8 % and more for these shapes)."""
+    overcount it by their lenses (by 24 % and more for these shapes)."""
     from tisim.dem.clumps import make_clump, shape_template
 
     rng = np.random.default_rng(5)
@@ -197,7 +197,7 @@ def test_a_clumps_discs_add_up_to_its_union_not_their_sum():
             err = abs(sp.cell_area.sum() - c.area) / c.area
             assert err < 1e-14, f"{name}: the cells hold {sp.cell_area.sum()!r} m^2 of a clump of {c.area!r} m^2 ({err:.1e})"
             over = raw.cell_area.sum() / c.area - 1.0
-            assert over > 0.05, f"{name}: the unweighted discs should overcount the union (by {over:.3f})"
+            assert over > 0.2, f"{name}: the unweighted discs should overcount the union (by {over:.3f})"
     with pytest.raises(ValueError, match="weights of 2 stones"):
         StonePorosity(GRID, 3, 0.2, weights=[0.5, 0.5])
     with pytest.raises(ValueError, match="stone 1's 1.5"):
