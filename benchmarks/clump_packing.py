@@ -82,6 +82,13 @@ VARIANTS["clumps_dense"]["stones"]["settle"]["friction"] = 0.0
 # the same clumps with the discs' rolling resistance (mu_r = 0.3): shape and the stand-in together
 VARIANTS["clumps_mu_r"] = json.loads(json.dumps(VARIANTS["clumps"]))
 VARIANTS["clumps_mu_r"]["stones"]["contact"]["rolling_friction"] = 0.3
+# the same with a fill shaped like the design (a packing-time lever): the loose lattice compacts
+# about 2.4x (seed 1 of revetment_clumps: 3015 clumps filled over 958 m2, 1557 kept in 206 m2),
+# so the fill's top rises from z = -3 m at the toe to 24 m at the crest corner (about 1.6-1.9 m of
+# packed margin above the design), then stays flat: 38 % less fill than the box to z = 30 m
+VARIANTS["clumps_mu_r_shaped_fill"] = json.loads(json.dumps(VARIANTS["clumps_mu_r"]))
+VARIANTS["clumps_mu_r_shaped_fill"]["stones"]["fill"]["region"] = [[0.0, -7.6], [25.47, -7.6], [25.47, 24.0],
+                                                                   [15.47, 24.0], [0.0, -3.0]]
 
 
 def run(over, seed, stand):
