@@ -285,11 +285,12 @@ class ConcurrentCoupler(StaggeredCoupler):
         prof = self.profile(s)
         areas = change_areas(self.x_grid, prof, self.profile0)
         wall = _time.perf_counter() - t0
+        now = self._stone_pos(s)   # the stones (or clumps' centroids) now, for the moved counts
         sea = self.sea
         k_sea = sea.step_at(flume_t0 + 0.5 * T) if sea is not None else 0   # the step of the period's middle
         row = dict(stage=1, wave=self.periods, t_over_T=(self.stones.time - self.t_start) / T, x_e=self.x_e(prof),
-                   eroded=areas["eroded"], deposited=areas["deposited"], moved=moved_more_than(self.pos0, self._stone_pos(s), self.D),
-                   moved_in_stage=moved_more_than(self.stage_pos0, self._stone_pos(s), self.D),
+                   eroded=areas["eroded"], deposited=areas["deposited"], moved=moved_more_than(self.pos0, now, self.D),
+                   moved_in_stage=moved_more_than(self.stage_pos0, now, self.D),
                    max_speed=float(np.hypot(*s["vel"].T).max()), outside_record=self.outside,
                    volume_error=float(d["volume_error"]), flume_steps=int(self.flume.step_count),
                    steps=int(self.substeps), dt=float(self.stones.dt), wall_s=wall, **self.peak.take(),

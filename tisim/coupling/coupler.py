@@ -352,10 +352,11 @@ class StaggeredCoupler:
         s = states[-1]
         prof = self.profile(s)
         areas = change_areas(self.x_grid, prof, self.profile0)
+        now = self._stone_pos(s)   # the stones (or clumps' centroids) now, for the moved counts
         row = dict(stage=self.stage, wave=self.wave, t_over_T=(m.time - self._t_record) / self.period,
                    x_e=self.x_e(prof), eroded=areas["eroded"], deposited=areas["deposited"],
-                   moved=moved_more_than(self.pos0, self._stone_pos(s), self.D),
-                   moved_in_stage=moved_more_than(self.stage_pos0, self._stone_pos(s), self.D),
+                   moved=moved_more_than(self.pos0, now, self.D),
+                   moved_in_stage=moved_more_than(self.stage_pos0, now, self.D),
                    max_speed=float(np.hypot(*s["vel"].T).max()), outside_record=outside,
                    steps=per_q * q, dt=dt, wall_s=wall, **self.peak.take())
         self.history.append(row)

@@ -213,8 +213,8 @@ class StonePorosity:
     max_radius: the largest disc radius [m]; smoothing: sigma of the Gaussian the fields are
     smoothed with [m] (default 0: exact, unsmoothed).  :meth:`update` takes positions [n, 2] and
     radii [n] (numpy, m); weights: for clumps each disc's weight [capacity] (its area share /
-    pi r^2, fixed in the body: :func:`clump_weights`; default None, 1 each: discs alone); the fractions are then in :attr:`cell_fraction` [nx, nz] (disc area /
-    cell area), :attr:`x_face_fraction` [nx + 1, nz] (covered length / dz) and
+    pi r^2, fixed in the body: :func:`clump_weights`; default None, 1 each: discs alone); the
+    fractions are then in :attr:`cell_fraction` [nx, nz] (disc area / cell area), :attr:`x_face_fraction` [nx + 1, nz] (covered length / dz) and
     :attr:`z_face_fraction` [nx, nz + 1] (covered length / dx).
     """
 
@@ -249,7 +249,10 @@ class StonePorosity:
         self._spare = (hx0 - 10.0 * h, hz0 - 10.0 * h)
         self.st = nd(ti.types.vector(2, runtime.real()), self.capacity)
         self.rad = nd("f", self.capacity)
+        # the weights are fixed in the bodies: on the device once (a spare slot's radius-0 disc
+        # adds nothing whatever its weight)
         self.wt = nd("f", self.capacity)
+        self.wt.from_numpy((np.ones(self.capacity) if weights is None else weights).astype(runtime.np_real()))
         self.items = nd("i", 2, self.capacity)
         self.cells = nd("i", 3, ncx * ncz + 1)
         self._cap = (sh.launch_cap(self.capacity), sh.launch_cap(ncx * ncz + 1))
@@ -271,7 +274,6 @@ class StonePorosity:
         n = pos.shape[0]
         if self.weights is not None and n != self.weights.size:
             raise ValueError(f"StonePorosity.update: {n} stones; the weights are for {self.weights.size}")
-        wts = np.ones(n) if self.weights is None else self.weights
         if n > self.capacity:
             raise ValueError(f"StonePorosity.update: {n} stones; allowed: at most capacity = {self.capacity}")
         ok = np.isfinite(pos).all(axis=1) & np.isfinite(rad) & (rad > 0.0)
@@ -291,11 +293,8 @@ class StonePorosity:
         st[:n], st[n:] = pos, self._spare
         r = np.zeros(self.capacity, dtype=f)
         r[:n] = rad
-        w = np.zeros(self.capacity, dtype=f)
-        w[:n] = wts
         self.st.from_numpy(st)
         self.rad.from_numpy(r)
-        self.wt.from_numpy(w)
         cap = self._cap if self.parallel else 0
         # the cells the discs reach (a section covers a few % of a flume): the gather runs there
         # only, and the smoothing on that box widened by a cell per diffusion step (the field
@@ -336,7 +335,7 @@ class StonePorosity:
 
 
 def clump_weights(stones) -> np.ndarray | None:
-    """Each disc's weight for :meth:`StonePorosity.update` [n]: its share of its clump's area /
+    """Each disc's weight for :class:`StonePorosity` (``weights``) [n]: its share of its clump's area /
     pi r^2 (tisim/dem/clumps.py area_shares); None where the stones are discs alone."""
     if not stones.n_bodies:
         return None
