@@ -9,7 +9,7 @@ with the issue's calibration figures (period, mean-level drift, reflection).
 
     python benchmarks/wave_calibration.py [--variants auto,small_step,clip_only,conservative,advective_u,coarse,upwind_vof,fixed,fine_x,
                                            fixed_0.01,fixed_0.01_clip_only]
-                                          [--long [--long-small]] [--out benchmarks/results/wave_calibration.json]
+                                          [--long [--long-small] [--long-ab2]] [--out benchmarks/results/wave_calibration.json]
     python benchmarks/wave_calibration.py --report A.json [B.json ...]   # table + plot from results
 """
 from __future__ import annotations
@@ -51,6 +51,16 @@ VARIANTS = {
     "upwind_vof": ({"dx": 1.0, "dz": 0.25, "vof_parallel_flux": "upwind", **GENERIC}, 98.0, WINDOW),
     # half the momentum advection's upwind blend (the irregular sea's loss scales with it: docs/waves.md)
     "blend_0.1": ({"dx": 1.0, "dz": 0.25, **GENERIC, "advection_blend": 0.1}, 98.0, WINDOW),
+    # the momentum advection in time by second-order Adams-Bashforth (momentum_time, docs/flume.md):
+    # its default blend 0.02, other blends, half the step, half the cell width
+    "ab2": ({"dx": 1.0, "dz": 0.25, **GENERIC, "momentum_time": "adams_bashforth"}, 98.0, WINDOW),
+    "ab2_blend_0.05": ({"dx": 1.0, "dz": 0.25, **GENERIC, "momentum_time": "adams_bashforth", "advection_blend": 0.05},
+                       98.0, WINDOW),
+    "ab2_blend_0.2": ({"dx": 1.0, "dz": 0.25, **GENERIC, "momentum_time": "adams_bashforth", "advection_blend": 0.2},
+                      98.0, WINDOW),
+    "ab2_safety_0.2": ({"dx": 1.0, "dz": 0.25, "time": {"safety": 0.2, "dt_max": 0.1}, "solver": {"tolerance": 1e-7},
+                        "momentum_time": "adams_bashforth"}, 98.0, WINDOW),
+    "ab2_fine_x": ({"dx": 0.5, "dz": 0.25, **GENERIC, "momentum_time": "adams_bashforth"}, 98.0, WINDOW),
     # a fixed small step, with and without the VOF redistribution (docs/waves.md: the height lost
     # at small steps is lost near the maker)
     "fixed_0.01": ({"dx": 1.0, "dz": 0.25, "time": {"dt": 0.01}, "solver": {"tolerance": 1e-7}}, 98.0, WINDOW),
@@ -86,10 +96,16 @@ def run(name, flume, t_end, window):
     sel = (ts >= window[0]) & (ts <= window[1])
     w = Stokes5(3.0, T, 22.1)
     gs = goda_suzuki(ts[sel], vals[sel, 2], vals[sel, 4], 239.59 - 221.16, w.k, T)
+    # the theory's first harmonic at a point over one period: the incident first harmonic at 3L
+    # as a height, H a_I / a_1 (Stokes 5th H = 3 m: a_1 = 1.487 m), free of the zero-crossing
+    # height's higher harmonics and of the standing part the damping zone's reflection leaves
+    tt = np.linspace(0.0, T, 2001)[:-1]
+    a1 = float(2.0 * abs(np.mean(np.asarray(w.eta(0.0, tt)) * np.exp(-2j * np.pi * tt / T))))
     steady = period_wall[2:]
     d = m.diagnostics()
     out = dict(variant=name, overrides=flume, nx=m.grid.nx, nz=m.grid.nz, end_time=t_end, window=window,
                H={g: zc[g]["H"] for g in GAUGES}, T3L=zc["3L"]["T"], Kr=gs["Kr"], a1_incident_3L=gs["incident"],
+               H1_incident_3L=3.0 * gs["incident"] / a1,
                wall_per_period_median=float(np.median(steady)), wall_per_period=period_wall,
                steps=m.step_count, mean_dt=m.time / m.step_count, it_per_step=m.total_iterations / m.step_count,
                volume_error=d["volume_error"], boundary_inflow=d["boundary_inflow"])
@@ -103,8 +119,8 @@ def run(name, flume, t_end, window):
 
 
 def table(rows):
-    lines = ["| variant | grid | step | mean dt | H 1L | H 2L | H 3L | error 3L | Kr | volume error | wall / period (median) | CG it./step |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| variant | grid | step | mean dt | H 1L | H 2L | H 3L | error 3L | incident first harmonic at 3L, as H | Kr | volume error | wall / period (median) | CG it./step |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         o = r["overrides"]
         tm = o.get("time", GENERIC["time"])
@@ -114,9 +130,14 @@ def table(rows):
         H = r["H"]
         lines.append(f"| {r['variant']} | {r['nx']} x {r['nz']} (dx {o['dx']} m, dz {o['dz']} m) | {step} | "
                      f"{r['mean_dt']:.4f} s | {H['1L']:.3f} | {H['2L']:.3f} | {H['3L']:.3f} | "
-                     f"{100 * (H['3L'] / 3.0 - 1):+.1f} % | {100 * r['Kr']:.1f} % | {r['volume_error']:.1e} | "
+                     f"{100 * (H['3L'] / 3.0 - 1):+.1f} % | {_incident(r)} | {100 * r['Kr']:.1f} % | {r['volume_error']:.1e} | "
                      f"{r['wall_per_period_median']:.1f} s | {r['it_per_step']:.1f} |")
     return "\n".join(lines)
+
+
+def _incident(r) -> str:
+    h = r.get("H1_incident_3L")  # rows written before 2026-12-21 lack it
+    return "-" if h is None else f"{h:.3f} ({100 * (h / 3.0 - 1):+.1f} %)"
 
 
 def plot(rows, path):
@@ -145,6 +166,7 @@ def main(argv=None):
     ap.add_argument("--variants", default="auto,small_step,clip_only,coarse,upwind_vof,fixed,fine_x")
     ap.add_argument("--long", action="store_true", help="also the 25-period calibration run (about 8 min)")
     ap.add_argument("--long-small", action="store_true", help="with --long: also with the earlier small step")
+    ap.add_argument("--long-ab2", action="store_true", help="with --long: also with momentum_time = adams_bashforth")
     ap.add_argument("--out", default=str(HERE / "results" / "wave_calibration.json"))
     ap.add_argument("--report", nargs="*", help="result files to tabulate and plot (runs nothing)")
     ap.add_argument("--plot", default=str(HERE.parent / "docs" / "figures" / "wave_error_vs_time.png"))
@@ -157,6 +179,9 @@ def main(argv=None):
     rows = [run(n, *VARIANTS[n]) for n in a.variants.split(",") if n]
     if a.long:
         rows.append(run("calibration_25_periods", {"dx": 1.0, "dz": 0.25, **GENERIC}, 175.0, (49.0, 175.0)))
+        if a.long_ab2:
+            rows.append(run("calibration_25_periods_ab2", {"dx": 1.0, "dz": 0.25, **GENERIC,
+                                                           "momentum_time": "adams_bashforth"}, 175.0, (49.0, 175.0)))
         if a.long_small:
             rows.append(run("calibration_25_periods_small_step", {"dx": 1.0, "dz": 0.25, **SMALL_STEP}, 175.0,
                             (49.0, 175.0)))

@@ -99,8 +99,13 @@ def test_flume_results_probes_frames(tmp_path):
     assert len(s.frames) == 3 and s.animation is not None
 
 
-def test_flume_restart_reproduces_the_run(tmp_path):
-    text = SMALL.replace("end_time = 0.06", "end_time = 0.04")
+@pytest.mark.parametrize("momentum_time", ["euler", "adams_bashforth"])
+def test_flume_restart_reproduces_the_run(tmp_path, momentum_time):
+    """A run split by a checkpoint gives the uninterrupted run's fields bit for bit; with
+    Adams-Bashforth that needs the last step's advection (F_ADV) and step in the checkpoint."""
+    text = SMALL.replace("end_time = 0.06", "end_time = 0.04").replace(
+        "dz = 0.005\n", f'dz = 0.005\nmomentum_time = "{momentum_time}"\n')
+    assert momentum_time in text
     full = Simulation(Scene.from_case(text).build(), tmp_path / "full", log=lambda m: None).run()
     with open_results(full.result) as res:
         want = res.row("flume/snapshots", -1)
@@ -144,7 +149,7 @@ def test_smagorinsky_eddy_viscosity_of_a_uniform_shear():
     X = m.X.to_numpy()
     X[F_U] = S * m.grid.zc()[None, :]
     m.X.from_numpy(X)
-    momentum.predictor(m.C, m.X, m.Z, m.par, m.bc, m.X, 1e-4, m.no_slip, m.left, m.right, m.top, True, m.advective,
+    momentum.predictor(m.C, m.X, m.Z, m.par, m.bc, m.X, 1e-4, 0.0, m.no_slip, m.left, m.right, m.top, True, m.advective,
                        False, m.serial, m.dims)
     nut = m.C.to_numpy()[C_NUT][5:15, 2:-2]
     want = cs ** 2 * 0.1 * 0.05 * S

@@ -105,6 +105,60 @@ def test_standing_wave_in_a_closed_tank_keeps_its_period_and_height(a, record_pr
     assert abs(vol) < 1e-7, f"volume error {vol:.2e}"
 
 
+def taylor_green(n, t_end=20.0, U=0.1, nu=1e-3, **flume_options):
+    """The Taylor-Green vortex u = U sin(k x) cos(k z), w = -U cos(k x) sin(k z), k = pi / L, in a
+    closed 1 m box of slip walls full of water (no gravity), n x n cells, to ``t_end``.  It is
+    an exact solution of the Navier-Stokes equations whose pressure balances the advection and
+    whose kinetic energy decays as exp(-4 nu k^2 t); returns the kinetic energy over the closed
+    form's, minus 1, and the RMS error of u over U.  The velocities are those at the last
+    step's middle (the leapfrog), compared with the closed form there."""
+    from tisim.flume.layout import F_U
+
+    k = math.pi
+    m = flume(x=[0.0, 1.0], z=[0.0, 1.0], dx=1.0 / n, dz=1.0 / n, top="wall", gravity=0.0, viscosity=nu,
+              water={"level": 2.0}, **flume_options)
+    g = m.grid
+    X, Z = m.X.to_numpy(), m.Z.to_numpy()
+    X[F_U] = U * np.sin(k * g.xf())[:, None] * np.cos(k * g.zc())[None, :]
+    Z[F_U] = -U * np.cos(k * g.xc())[:, None] * np.sin(k * g.zf())[None, :]
+    m.X.from_numpy(X), m.Z.from_numpy(Z)
+
+    def energy(f):
+        return 0.5 * (np.sum(f["u"] ** 2) + np.sum(f["w"] ** 2)) * g.dx * g.dz
+
+    e0 = energy(m.fields())
+    run_to(m, t_end)
+    t_u = m.time - 0.5 * m.last_dt
+    f = m.fields()
+    decay = math.exp(-2 * nu * k * k * t_u)
+    u_exact = X[F_U] * decay
+    return energy(f) / (e0 * decay ** 2) - 1, float(np.sqrt(np.mean((f["u"] - u_exact) ** 2)) / U)
+
+
+def test_taylor_green_vortex_decays_at_the_viscous_rate(record_property):
+    """The momentum advection's own dissipation, free of surfaces: the Taylor-Green vortex
+    (above) over two turnover times L/U.  Its kinetic energy follows exp(-4 nu k^2 t), less what
+    the scheme dissipates, which falls with the cell (the donor blend's upwind part is first
+    order in dx).  Measured (2026-12-21): the default (CADMAS's forward Euler, blend 0.2) -12.9 %
+    on 16 x 16 cells and -6.9 % on 32 x 32, asserted within 10 % on 32 x 32; Adams-Bashforth
+    (momentum_time = "adams_bashforth", blend 0.02) -1.26 % and -0.74 %, asserted within 1.5 %,
+    and at least 4x less than the default (measured 9x)."""
+    rows = {}
+    for name, over in (("default", {}), ("adams_bashforth", {"momentum_time": "adams_bashforth"})):
+        coarse, _ = taylor_green(16, **over)
+        fine, err = taylor_green(32, **over)
+        rows[name] = fine
+        record_property(f"{name}: kinetic energy / closed form - 1, 16^2 / 32^2", f"{coarse:+.2e} / {fine:+.2e}")
+        record_property(f"{name}: RMS error of u / U, 32^2", f"{err:.2e}")
+        bound = 0.10 if name == "default" else 0.015
+        assert abs(fine) < bound, f"{name}: the vortex's kinetic energy departs from the viscous decay by {100 * fine:+.2f} %"
+        assert err < 0.5 * bound, f"{name}: u departs from the closed form by {100 * err:.2f} % of U (RMS)"
+        assert abs(coarse) > 1.5 * abs(fine), \
+            f"{name}: the scheme's dissipation does not fall with the cell: {coarse:+.2e} at 16^2, {fine:+.2e} at 32^2"
+    assert abs(rows["default"]) > 4 * abs(rows["adams_bashforth"]), \
+        f"Adams-Bashforth should dissipate far less than forward Euler with blend 0.2 ({rows['adams_bashforth']:+.2e} against {rows['default']:+.2e})"
+
+
 def dam_break(n2, cells_per_a=20):
     a = 0.05715
     h = a / cells_per_a

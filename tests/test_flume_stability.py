@@ -153,7 +153,7 @@ def test_surface_momentum_of_a_uniform_stream_has_no_spurious_source(form, bits)
         if w_row is not None:
             Z[F_U, :, ks + 1] = w_row
         m.C.from_numpy(C), m.X.from_numpy(X), m.Z.from_numpy(Z)
-        momentum.predictor(m.C, m.X, m.Z, m.par, m.bc, m.X, dt, m.no_slip, m.left, m.right, m.top, m.smagorinsky,
+        momentum.predictor(m.C, m.X, m.Z, m.par, m.bc, m.X, dt, 0.0, m.no_slip, m.left, m.right, m.top, m.smagorinsky,
                            m.advective, False, m.serial, m.dims)   # no face forces (S unused)
         return m.X.to_numpy()[F_UT], m.Z.to_numpy()[F_UT]
 

@@ -16,8 +16,10 @@ C_F, C_P, C_GV, C_LV, C_DIAG, C_LIQ, C_SOLID, C_FNEW, C_RHS, C_Q, C_ORIENT, C_DA
 NC = 14
 
 # face channels (x and z faces alike)
-F_U, F_UT, F_G, F_L, F_B, F_R1, F_R2, F_LVF, F_GVF, F_KNOWN, F_COEF, F_FLUX, F_THETA = range(13)
-NF = 13
+F_U, F_UT, F_G, F_L, F_B, F_R1, F_R2, F_LVF, F_GVF, F_KNOWN, F_COEF, F_FLUX, F_THETA, F_ADV = range(14)
+NF = 14
+# F_ADV: the last step's momentum advection (Adams-Bashforth); NO_HISTORY where the face was dry
+NO_HISTORY = 1.0e30
 
 # parameters
 (P_RHO, P_NU, P_G, P_ALPHA, P_DX, P_DZ, P_X0, P_Z0, P_INFLOW_U, P_INFLOW_TOP,

@@ -18,7 +18,7 @@ from ..grid import Grid
 from . import momentum, moving_porosity, pressure, vof
 from .geometry import build_porosity, initial_water
 from .layout import (BOUNDARY_CODES, B_OPEN, B_WALL, P_SOMMERFELD_C, C_CM, C_DAMP, C_F, C_GV, C_LIQ, C_LV, C_P, C_SOLID, F_G,
-                     F_U, NC, NF, NPAR, P_ALPHA, P_DX, P_DZ, P_G, P_INFLOW_TOP,
+                     F_U, F_ADV, NO_HISTORY, NC, NF, NPAR, P_ALPHA, P_DX, P_DZ, P_G, P_INFLOW_TOP,
                      P_INFLOW_U, P_NU, P_NUT_CS, P_RHO, P_THETA_MIN, P_VOF_REDIST, P_VOF_TVD, P_X0, P_Z0)
 
 SERIAL_BELOW = 60000   # cells: below this one thread beats two (parallel dispatch ~100 us per loop here)
@@ -253,7 +253,7 @@ class FlumeModel:
         par = np.zeros(NPAR)
         par[[P_RHO, P_NU, P_G, P_ALPHA, P_DX, P_DZ, P_X0, P_Z0, P_INFLOW_U, P_INFLOW_TOP, P_THETA_MIN,
              P_NUT_CS, P_VOF_TVD, P_VOF_REDIST]] = [
-                 o.density, o.viscosity, o.gravity, o.advection_blend, g.dx, g.dz, g.x0, g.z0, o.inflow_velocity,
+                 o.density, o.viscosity, o.gravity, o.blend(), g.dx, g.dz, g.x0, g.z0, o.inflow_velocity,
                  o.inflow_top, THETA_MIN, o.smagorinsky_constant, 1.0 if o.vof_parallel_flux == "van_leer" else 0.0,
                  1.0 if o.vof_redistribute else 0.0]
         self.par.from_numpy(par.astype(f))
@@ -263,6 +263,8 @@ class FlumeModel:
         self.fixed_dt = o.time.dt > 0
         self.dt = o.time.dt if self.fixed_dt else o.time.dt_initial
         self.last_dt = self.dt
+        self.last_dt_u = 0.0  # the velocities' last step (momentum_step): Adams-Bashforth's step ratio
+        self.adams_bashforth = o.momentum_time == "adams_bashforth"
         self.iterations = 0
         self.residual = 0.0
         self.total_iterations = 0
@@ -452,7 +454,8 @@ class FlumeModel:
             moving_porosity.apply_faces(self.X, self.Z, self.Px, self.Pz, s, self.dims)
         source = self.source_pending
         dt_u = self.momentum_step(dt)
-        momentum.predictor(self.C, self.X, self.Z, self.par, self.bc, self.S if source else self.X, dt_u, self.no_slip,
+        ab = 0.5 * dt_u / self.last_dt_u if self.adams_bashforth and self.step_count > 0 and self.last_dt_u > 0 else 0.0
+        momentum.predictor(self.C, self.X, self.Z, self.par, self.bc, self.S if source else self.X, dt_u, ab, self.no_slip,
                            L, R, T, self.smagorinsky, self.advective, source, s, self.dims)
         self.source_pending = False
         pressure.assemble(self.C, self.X, self.Z, self.par, self.mg, self.lv, dt_u, L, R, T, s, self.dims)
@@ -477,6 +480,7 @@ class FlumeModel:
         self.time += dt
         self.step_count += 1
         self.last_dt = dt
+        self.last_dt_u = dt_u
         self._next_dt(dt)
 
     def _solve(self, dt):
@@ -629,14 +633,17 @@ class FlumeModel:
         arrays = dict(C=self.C.to_numpy(), X=self.X.to_numpy(), Z=self.Z.to_numpy(), stats=self.stats.to_numpy())
         if self.porosity_pending:  # a porosity given for the next step (set_porous_fields)
             arrays.update(Pc=self.Pc.to_numpy(), Px=self.Px.to_numpy(), Pz=self.Pz.to_numpy())
-        scalars = dict(time=self.time, step_count=self.step_count, dt=self.dt, last_dt=self.last_dt,
+        scalars = dict(time=self.time, step_count=self.step_count, dt=self.dt, last_dt=self.last_dt, last_dt_u=self.last_dt_u,
                        total_iterations=self.total_iterations, volume0=self.volume0)
         return dict(arrays=arrays, scalars=scalars, rng=None)
 
     def load_state_dict(self, sd: dict):
         a, s = sd["arrays"], sd["scalars"]
         for name in ("C", "X", "Z", "stats"):
-            getattr(self, name).from_numpy(np.asarray(a[name]))
+            v = np.asarray(a[name])
+            if name in "XZ" and v.shape[0] == NF - 1:  # written before the Adams-Bashforth channel
+                v = np.concatenate([v, np.full((1,) + v.shape[1:], NO_HISTORY, v.dtype)])
+            getattr(self, name).from_numpy(v)
         self._open_faces = None
         self.porosity_pending = "Pc" in a
         if self.porosity_pending:
@@ -648,6 +655,7 @@ class FlumeModel:
                 getattr(self, name).from_numpy(np.asarray(a[name]))
         self.time, self.step_count = float(s["time"]), int(s["step_count"])
         self.dt, self.last_dt = float(s["dt"]), float(s["last_dt"])
+        self.last_dt_u = float(s.get("last_dt_u", 0.0))  # 0: an older checkpoint, Euler for one step
         self.total_iterations, self.volume0 = int(s["total_iterations"]), float(s["volume0"])
         self.critical_dt()
 
@@ -668,6 +676,7 @@ class FlumeModel:
         C[C_LIQ] = np.where(free, Co[C_LIQ], 0.0)
         X[F_U] = np.where(X[F_G] > 0.0, Xo[F_U], 0.0)
         Z[F_U] = np.where(Z[F_G] > 0.0, Zo[F_U], 0.0)
+        X[F_ADV], Z[F_ADV] = Xo[F_ADV], Zo[F_ADV]  # the advection's history goes on with the water
         self.C.from_numpy(C)
         self.X.from_numpy(X)
         self.Z.from_numpy(Z)
@@ -676,7 +685,7 @@ class FlumeModel:
         st[vof.S_VOLUME] = self.volume0
         self.stats.from_numpy(st.astype(runtime.np_real()))
         self.time, self.step_count = other.time, other.step_count
-        self.dt, self.last_dt = other.dt, other.last_dt
+        self.dt, self.last_dt, self.last_dt_u = other.dt, other.last_dt, other.last_dt_u
 
     def hot_start(self, x_end: float | None = None) -> float:
         """Start from the wave maker's incident wave instead of still water (issue 13).

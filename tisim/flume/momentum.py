@@ -15,7 +15,9 @@ so the pressure and the other forces share one denominator (a porous column at r
 exactly hydrostatic).  dt here is the velocities' step, (dt_{n-1} + dt_n) / 2 (the leapfrog in
 time: FlumeModel.momentum_step); the VOF advances over dt_n.  Advection: CADMAS's donor blend, alpha x first-order upwind +
 (1 - alpha) x central (cadmas.md section 2a), fluxes lambda_x u at cell centres and
-lambda_z w at cell corners.  Viscosity: nu + nu_t with the Laplacian (nu_t of the face the
+lambda_z w at cell corners, advanced by forward Euler (CADMAS) or, with ``momentum_time =
+"adams_bashforth"``, by the variable-step Adams-Bashforth extrapolation of the last two steps'
+advection (``_extrapolated``; docs/flume.md).  Viscosity: nu + nu_t with the Laplacian (nu_t of the face the
 mean of its cells'), nu_t from the Smagorinsky model when asked, (C_s sqrt(dx dz))^2 |S| with
 |S| = sqrt(2 S_ij S_ij) at cell centres, in liquid cells only.
 """
@@ -24,7 +26,7 @@ import taichi as ti
 from .pressure import column_level
 
 from .layout import (grid_dims, BC_U_LEFT, BC_W_LEFT, B_INFLOW, B_OPEN, B_SOMMERFELD, B_WALL, B_WAVE, C_DAMP, C_F, C_LIQ, C_NUT, C_Q, C_SOLID, F_B, F_G, F_GVF, F_KNOWN, F_L,
-                     F_LVF, F_R1, F_R2, F_THETA, F_U, F_UT, P_ALPHA, P_DX, P_DZ, P_G, P_INFLOW_TOP, P_INFLOW_U,
+                     F_LVF, F_R1, F_R2, F_THETA, F_U, F_UT, F_ADV, NO_HISTORY, P_ALPHA, P_DX, P_DZ, P_G, P_INFLOW_TOP, P_INFLOW_U,
                      P_NU, P_NUT_CS, P_SOMMERFELD_C, P_Z0)
 
 ND = ti.types.ndarray()
@@ -34,6 +36,20 @@ ND = ti.types.ndarray()
 def _blend(a, flux, lo, hi):
     """CADMAS donor flux of a quantity (lo, hi) carried by ``flux``: a upwind + (1 - a) central."""
     return a * (ti.max(flux, 0.0) * lo + ti.min(flux, 0.0) * hi) + (1.0 - a) * flux * 0.5 * (lo + hi)
+
+
+@ti.func
+def _extrapolated(A: ti.template(), i, k, adv, ab):
+    """The advection the step uses: with ``momentum_time = "adams_bashforth"`` the second-order
+    Adams-Bashforth (1 + ab) A^n - ab A^(n-1), ab = r/2 with r = dt_n / dt_(n-1) (variable step);
+    forward Euler, A^n, where ab = 0 (the default, CADMAS's) or the face has no A^(n-1) (dry last
+    step).  A^n is kept for the next step."""
+    prev = A[F_ADV, i, k]
+    out = adv
+    if prev < 0.5 * NO_HISTORY:
+        out = (1.0 + ab) * adv - ab * prev
+    A[F_ADV, i, k] = adv
+    return out
 
 
 @ti.func
@@ -66,7 +82,7 @@ def _w_at(Z: ti.template(), i, k, nx, sgn_left, sgn_right):
 
 
 @ti.kernel
-def predictor(C: ND, X: ND, Z: ND, par: ND, bc: ND, S: ND, dt: float, no_slip: ti.i32, left: ti.template(),
+def predictor(C: ND, X: ND, Z: ND, par: ND, bc: ND, S: ND, dt: float, ab: float, no_slip: ti.i32, left: ti.template(),
               right: ti.template(), top: ti.template(), smagorinsky: ti.template(), advective: ti.template(),
               source: ti.template(), serial: ti.template(), dims: ti.template()):
     """u~, w~ and the pressure coefficient beta on every face that holds or touches water.
@@ -141,7 +157,7 @@ def predictor(C: ND, X: ND, Z: ND, par: ND, bc: ND, S: ND, dt: float, no_slip: t
             gv = X[F_GVF, i, k]
             damp = 0.5 * (C[C_DAMP, i - 1, k] + C[C_DAMP, i, k])
             den = lv + dt * (X[F_R1, i, k] + X[F_R2, i, k] * speed + gv * damp)
-            rhs = visc - adv
+            rhs = visc - _extrapolated(X, i, k, adv, ab)
             if ti.static(source):
                 rhs += S[0, i, k]
             X[F_UT, i, k] = (lv * u + dt * rhs) / den
@@ -149,6 +165,7 @@ def predictor(C: ND, X: ND, Z: ND, par: ND, bc: ND, S: ND, dt: float, no_slip: t
         else:
             X[F_UT, i, k] = X[F_U, i, k]
             X[F_B, i, k] = X[F_GVF, i, k] / X[F_LVF, i, k]
+            X[F_ADV, i, k] = NO_HISTORY
     ti.loop_config(serialize=serial)
     for i, k in ti.ndrange(nx, (1, nz)):  # interior z-faces
         wet = Z[F_G, i, k] > 0.0 and (C[C_F, i, k - 1] >= 0.5 or C[C_F, i, k] >= 0.5)
@@ -179,7 +196,7 @@ def predictor(C: ND, X: ND, Z: ND, par: ND, bc: ND, S: ND, dt: float, no_slip: t
             gv = Z[F_GVF, i, k]
             damp = 0.5 * (C[C_DAMP, i, k - 1] + C[C_DAMP, i, k])
             den = lv + dt * (Z[F_R1, i, k] + Z[F_R2, i, k] * speed + gv * damp)
-            rhs = visc - adv - gv * g
+            rhs = visc - _extrapolated(Z, i, k, adv, ab) - gv * g
             if ti.static(source):
                 rhs += S[1, i, k]
             Z[F_UT, i, k] = (lv * w + dt * rhs) / den
@@ -190,6 +207,7 @@ def predictor(C: ND, X: ND, Z: ND, par: ND, bc: ND, S: ND, dt: float, no_slip: t
                 w_spray -= dt * g  # water not in contact with the liquid falls freely
             Z[F_UT, i, k] = w_spray
             Z[F_B, i, k] = Z[F_GVF, i, k] / Z[F_LVF, i, k]
+            Z[F_ADV, i, k] = NO_HISTORY
     # boundary faces: walls closed; inflow prescribed; open: zero-gradient predictor
     ti.loop_config(serialize=serial)
     for k in range(nz):

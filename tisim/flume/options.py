@@ -172,7 +172,15 @@ class FlumeOptions:
     density: float = opt(1000.0, unit="kg/m^3", gt=0.0, doc="water density")
     viscosity: float = opt(1.0e-6, unit="m^2/s", ge=0.0, doc="kinematic molecular viscosity")
     gravity: float = opt(9.81, unit="m/s^2", ge=0.0, doc="gravitational acceleration")
-    advection_blend: float = opt(0.2, ge=0.0, le=1.0, doc="alpha of the donor scheme: 1 upwind, 0 central (CADMAS VP-DONOR 0.2)")
+    advection_blend: Optional[float] = opt(None, ge=0.0, le=1.0,
+                                           doc="alpha of the momentum advection's donor scheme: 1 upwind, 0 central "
+                                               "(default: 0.2 with momentum_time = euler, CADMAS VP-DONOR; 0.02 with "
+                                               "adams_bashforth; docs/flume.md)")
+    momentum_time: str = opt("euler", choices=("euler", "adams_bashforth"),
+                             doc="time scheme of the momentum advection: euler: forward Euler (CADMAS-SURF; its "
+                                 "upwind blend 0.2 also keeps it stable); adams_bashforth: second order (variable-step "
+                                 "AB2), stable with blend 0.02: 9x less numerical dissipation; the regular wave 1.7 % "
+                                 "high at 3L (docs/flume.md)")
     vof_parallel_flux: str = opt("van_leer", choices=("upwind", "van_leer"),
                                  doc="VOF flux along an interface (F of the donor in CADMAS: upwind; van_leer: limited second order)")
     surface_momentum: str = opt("advective", choices=("advective", "advective_u", "conservative"),
@@ -200,6 +208,12 @@ class FlumeOptions:
     probes: tuple[ProbeOptions, ...] = opt((), doc="probes")
     probe_every: float = opt(0.0, unit="s", ge=0.0, doc="probe sampling interval (0: every step)")
     max_volume_drift: float = opt(0.01, gt=0.0, doc="stop when the water volume has changed by more than this fraction")
+
+    def blend(self) -> float:
+        """The donor blend alpha in use: advection_blend, or the default of momentum_time."""
+        if self.advection_blend is not None:
+            return self.advection_blend
+        return 0.02 if self.momentum_time == "adams_bashforth" else 0.2
 
     def wave_depth(self) -> float:
         """Still-water depth at the wave maker [m]."""
