@@ -44,6 +44,7 @@ TOLERANCE = {"still_tank.max_speed": ("abs", 1e-4), "dam_break.front": ("rel", 0
              "clump_pile.height": ("abs", 0.05), "porous_dam_break.rms_035": ("rel", 0.02),
              "porous_dam_break.rms_075": ("rel", 0.02), "wave_maker.height": ("rel", 0.01),
              "wave_maker_ab2.height": ("rel", 0.01), "wave_maker_ab2.period": ("rel", 0.005),
+             "wave_maker_fromm.height": ("rel", 0.01), "wave_maker_fromm.period": ("rel", 0.005),
              "wave_maker.period": ("rel", 0.005), "packing.swl_x": ("abs", 0.75), "packing.moved_max": ("abs", 0.0375),
              # the same sums in the same order; float32 sqrt and asin differ by backend: on llvmpipe the
              # area differs by 1.8e-9, its square by 5.6e-7, the covers not at all (2026-12-20); a
@@ -131,16 +132,17 @@ def check_porous_dam_break(a):
     return dict(out, volume_error=m.diagnostics()["volume_error"], steps=m.step_count)
 
 
-def check_wave_maker(a, momentum_time="euler"):
+def check_wave_maker(a, **flume):
     """The calibration flume, coarse (2 m x 0.5 m cells), Stokes 5th H = 3 m, T = 7 s for 4 periods:
-    the zero-crossing height and period one cell from the maker over periods 2-4 (``momentum_time``:
-    the flume option, whose Adams-Bashforth history the kernel keeps per face)."""
+    the zero-crossing height and period one cell from the maker over periods 2-4 (``flume``: flume
+    options, e.g. momentum_time = "adams_bashforth", whose history the kernel keeps per face, or
+    vof_parallel_flux = "fromm")."""
     import numpy as np
     from tisim.case import load_case
     from tisim.diagnostics.waves import zero_crossing
     from tisim.flume.model import FlumeModel
 
-    o = load_case("wave_calibration", overrides={"flume": {"dx": 2.0, "dz": 0.5, "momentum_time": momentum_time,
+    o = load_case("wave_calibration", overrides={"flume": {"dx": 2.0, "dz": 0.5, **flume,
                                                           "probes": [{"name": "maker", "x": 1.0}]}})
     m = FlumeModel(o.options.flume)
     ts, eta = [], []
@@ -386,7 +388,8 @@ CHECKS = {
     "clump_pile": (check_clump_pile, 150),
     "porous_dam_break": (check_porous_dam_break, 200),
     "wave_maker": (check_wave_maker, 200),
-    "wave_maker_ab2": (lambda a: check_wave_maker(a, "adams_bashforth"), 200),
+    "wave_maker_ab2": (lambda a: check_wave_maker(a, momentum_time="adams_bashforth"), 200),
+    "wave_maker_fromm": (lambda a: check_wave_maker(a, vof_parallel_flux="fromm"), 200),
     "packing": (check_packing, 300),
     "stone_porosity": (check_stone_porosity, 120),
     "moving_porosity": (check_moving_porosity, 120),

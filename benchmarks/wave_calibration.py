@@ -61,6 +61,10 @@ VARIANTS = {
     "ab2_safety_0.2": ({"dx": 1.0, "dz": 0.25, "time": {"safety": 0.2, "dt_max": 0.1}, "solver": {"tolerance": 1e-7},
                         "momentum_time": "adams_bashforth"}, 98.0, WINDOW),
     "ab2_fine_x": ({"dx": 0.5, "dz": 0.25, **GENERIC, "momentum_time": "adams_bashforth"}, 98.0, WINDOW),
+    # the VOF's surface flux without the limiter that flattens crests each step (docs/waves.md)
+    "fromm": ({"dx": 1.0, "dz": 0.25, **GENERIC, "vof_parallel_flux": "fromm"}, 98.0, WINDOW),
+    "ab2_fromm": ({"dx": 1.0, "dz": 0.25, **GENERIC, "momentum_time": "adams_bashforth", "vof_parallel_flux": "fromm"},
+                  98.0, WINDOW),
     # a fixed small step, with and without the VOF redistribution (docs/waves.md: the height lost
     # at small steps is lost near the maker)
     "fixed_0.01": ({"dx": 1.0, "dz": 0.25, "time": {"dt": 0.01}, "solver": {"tolerance": 1e-7}}, 98.0, WINDOW),

@@ -56,7 +56,7 @@ def test_tank_at_rest_stays_at_rest_and_hydrostatic(porous, tolerance, bound, re
     assert abs(vol) < 3e-13, f"volume error {vol:.2e}"
 
 
-def seiche(a, dz=0.01, time=None, periods=20):
+def seiche(a, dz=0.01, time=None, periods=20, **flume_options):
     """The fourth mode of a 1 m deep tank two wavelengths long (kh = 1.9), eta = a cos(k x) at
     rest at t = 0, L/40 x dz cells, run for ``periods`` periods with the flume time options
     ``time`` (default: the automatic step up to T/40).  Returns the mean zero-up-crossing period
@@ -69,7 +69,7 @@ def seiche(a, dz=0.01, time=None, periods=20):
     dx = L / 40
     xs = np.linspace(0.0, 2 * L, 161)
     top = [[float(x), float(a * math.cos(k * x))] for x in xs[::-1]]
-    m = flume(x=[0.0, 80 * dx], z=[-depth, 0.15], dx=dx, dz=dz, time=time or {"dt_max": T / 40},
+    m = flume(x=[0.0, 80 * dx], z=[-depth, 0.15], dx=dx, dz=dz, time=time or {"dt_max": T / 40}, **flume_options,
               water={"regions": [[[0.0, -depth], [80 * dx, -depth]] + top]},
               probes=[{"name": "wall", "x": 0.5 * dx}])
     ts, e = [], []
@@ -87,15 +87,17 @@ def seiche(a, dz=0.01, time=None, periods=20):
     return out
 
 
-@pytest.mark.parametrize("a", [0.025, 0.05])
-def test_standing_wave_in_a_closed_tank_keeps_its_period_and_height(a, record_property):
+@pytest.mark.parametrize("a, surface_flux", [(0.025, "van_leer"), (0.05, "van_leer"), (0.05, "fromm")])
+def test_standing_wave_in_a_closed_tank_keeps_its_period_and_height(a, surface_flux, record_property):
     """A seiche: the fourth mode of a 1 m deep tank two wavelengths long (kh = 1.9, the paper's),
     eta = a cos(k x) at rest at t = 0, L/40 x 0.01 m cells.  Over 20 periods the period is the
     linear theory's, 2 pi / sqrt(g k tanh kh), within 0.5 % (measured 0.08 % at a = 0.025 m),
-    the crest-to-trough height at the wall keeps 90 % of 2a in the last period (measured 95 % at
-    a = 0.025 m, 2.5 dz; 52 % at a = 0.05 m, 5 dz, a steepness of 3 %, far from breaking), and
-    the volume is kept to 1e-7."""
-    r = seiche(a)
+    the crest-to-trough height at the wall keeps 90 % of 2a in the last period, and the volume
+    is kept to 1e-7.  Measured 2026-12-21 (leapfrog step): 97.7 % at a = 0.025 m (2.5 dz) and
+    93.2 % at a = 0.05 m (5 dz, a steepness of 3 %, far from breaking) with the van Leer surface
+    flux; 95.8 % at 0.05 m with vof_parallel_flux = "fromm", whose unlimited slope does not
+    flatten the crest each step (docs/waves.md)."""
+    r = seiche(a, vof_parallel_flux=surface_flux)
     period, T, last, vol = r["period"], r["T"], r["kept"][-1], r["volume_error"]
     record_property("period error", f"{100 * (period / T - 1):+.3f} %")
     record_property("height kept, last period", round(float(last), 3))

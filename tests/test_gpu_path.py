@@ -54,13 +54,14 @@ def test_backend_is_what_was_asked_for():
 
 
 @pytest.mark.parametrize("name", ["still_tank", "dam_break", "porous_dam_break", "wave_maker", "wave_maker_ab2",
+                                  "wave_maker_fromm",
                                   "column_collapse", "pile",
                                   "clump_pile", "stone_porosity", "moving_porosity", "concurrent_current", "clump_current",
                                   "drag_exchange"])
 def test_quick_case_agrees_with_the_cpu(name, record_property):
     """The quick case on the backend against the CPU, both float32: still tank at rest, dam
     break front and wall height, Lin (1998) surface RMS at 0.35 and 0.75 s, the wave maker's
-    height and period (forward Euler and Adams-Bashforth), collapse runout, the settled pile, a settled pile of clumps, the stones' solid fractions on the flume
+    height and period (forward Euler, Adams-Bashforth, the Fromm VOF flux), collapse runout, the settled pile, a settled pile of clumps, the stones' solid fractions on the flume
     grid, a porous block sinking into still water, a stone in the flume's current, one-way and with
     the one exchange term (about 5 min on llvmpipe in all)."""
     got, ref = run_case(name, ARCH), run_case(name, "cpu")

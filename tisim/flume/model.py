@@ -254,7 +254,7 @@ class FlumeModel:
         par[[P_RHO, P_NU, P_G, P_ALPHA, P_DX, P_DZ, P_X0, P_Z0, P_INFLOW_U, P_INFLOW_TOP, P_THETA_MIN,
              P_NUT_CS, P_VOF_TVD, P_VOF_REDIST]] = [
                  o.density, o.viscosity, o.gravity, o.blend(), g.dx, g.dz, g.x0, g.z0, o.inflow_velocity,
-                 o.inflow_top, THETA_MIN, o.smagorinsky_constant, 1.0 if o.vof_parallel_flux == "van_leer" else 0.0,
+                 o.inflow_top, THETA_MIN, o.smagorinsky_constant, {"upwind": 0.0, "van_leer": 1.0, "fromm": 2.0}[o.vof_parallel_flux],
                  1.0 if o.vof_redistribute else 0.0]
         self.par.from_numpy(par.astype(f))
         self.stats.from_numpy(np.zeros(4, f))

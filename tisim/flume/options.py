@@ -181,8 +181,10 @@ class FlumeOptions:
                                  "upwind blend 0.2 also keeps it stable); adams_bashforth: second order (variable-step "
                                  "AB2), stable with blend 0.02: 9x less numerical dissipation; the regular wave 1.7 % "
                                  "high at 3L (docs/flume.md)")
-    vof_parallel_flux: str = opt("van_leer", choices=("upwind", "van_leer"),
-                                 doc="VOF flux along an interface (F of the donor in CADMAS: upwind; van_leer: limited second order)")
+    vof_parallel_flux: str = opt("van_leer", choices=("upwind", "van_leer", "fromm"),
+                                 doc="VOF flux along an interface (F of the donor in CADMAS: upwind; van_leer: limited "
+                                     "second order; fromm: unlimited second order, clamped to [0, 1]: it keeps crests "
+                                     "the limiter flattens each step, docs/waves.md)")
     surface_momentum: str = opt("advective", choices=("advective", "advective_u", "conservative"),
                                 doc="momentum advection on faces beside a cell that is not liquid (F < 1/2): advective: "
                                     "u.grad u (the flux form less the velocity times the face volume's divergence); "

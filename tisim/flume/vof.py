@@ -15,6 +15,9 @@ diffusion |u| dx/2 of eta that costs about 1 % of the wave height per wavelength
 dx = L/74.  With ``vof_parallel_flux = "van_leer"`` the face value there is the limited
 second-order one, F_D + (1 - c)/2 phi(F_D - F_DM, F_A - F_D) with van Leer's limiter and
 c = |C|/(gamma_v,D h_D) (Sweby 1984); where DM is a wall, a solid or outside, F_D is kept.
+The limiter is first order at every extremum, i.e. at each crest and trough of a wave, once
+per step.  ``vof_parallel_flux = "fromm"`` takes the central slope (F_A - F_DM)/2 unlimited,
+the face value clamped to [0, 1] (docs/waves.md: the irregular sea's loss per step).
 
 F^{n+1} = F + sum(+-dF A_f)/(gamma_v dx dz).  The interface orientation of a cell is the axis
 of the larger component of grad F (central differences).  Fluxes through two faces at once,
@@ -45,16 +48,20 @@ S_CUT_LOSS, S_CUT_GAIN, S_BOUNDARY_IN, S_VOLUME = range(4)
 
 
 @ti.func
-def _donor_acceptor(c_abs, fd, fa, fdm, gvh, parallel, tvd):
+def _donor_acceptor(c_abs, fd, fa, fdm, gvh, parallel, tvd, fromm):
     """Volume through a face (per unit face area); see the module docstring."""
     result = 0.0
-    if parallel and tvd:  # limited second-order face value along the interface (van Leer)
+    if parallel and tvd:  # second-order face value along the interface (van Leer, or Fromm's)
         up = fd - fdm
         down = fa - fd
         phi = 0.0
-        if up * down > 0.0:
+        if fromm:  # the central slope, unlimited: smooth crests keep their curvature; F in [0, 1]
+            phi = 0.5 * (up + down)
+        elif up * down > 0.0:
             phi = 2.0 * up * down / (up + down)
         face = fd + 0.5 * (1.0 - ti.min(c_abs / ti.max(gvh, 1e-30), 1.0)) * phi
+        if fromm:
+            face = ti.math.clamp(face, 0.0, 1.0)
         result = ti.min(face * c_abs, fd * gvh)
     else:
         fad = fd if parallel else fa
@@ -82,6 +89,7 @@ def advect(C: ND, X: ND, Z: ND, par: ND, stats: ND, Pc: ND, dt: float, left: ti.
     dx = par[P_DX]
     dz = par[P_DZ]
     tvd = par[P_VOF_TVD] > 0.5
+    fromm = par[P_VOF_TVD] > 1.5
     # interface orientation: 1 = normal along z (horizontal interface), 0 = along x
     ti.loop_config(serialize=serial)
     for i, k in ti.ndrange(nx, nz):
@@ -120,7 +128,7 @@ def advect(C: ND, X: ND, Z: ND, par: ND, stats: ND, Pc: ND, dt: float, left: ti.
                     dm_ok = C[C_SOLID, dm, k] < 0.5
                     fdm = C[C_F, dm, k] if dm_ok else 1.0
                 flux = _donor_acceptor(c_abs, fd, fa, fdm, C[C_GV, d, k] * dx, C[C_ORIENT, d, k] > 0.5,
-                                      tvd and dm_ok)
+                                      tvd and dm_ok, fromm)
             else:
                 inner = 0 if i == 0 else nx - 1
                 outward = (i == 0 and u < 0.0) or (i == nx and u > 0.0)
@@ -147,7 +155,7 @@ def advect(C: ND, X: ND, Z: ND, par: ND, stats: ND, Pc: ND, dt: float, left: ti.
                     dm_ok = C[C_SOLID, i, dm] < 0.5
                     fdm = C[C_F, i, dm] if dm_ok else 1.0
                 flux = _donor_acceptor(c_abs, fd, fa, fdm, C[C_GV, i, d] * dz, C[C_ORIENT, i, d] < 0.5,
-                                      tvd and dm_ok)
+                                      tvd and dm_ok, fromm)
             elif k == nz:
                 if w > 0.0:  # out through the top
                     flux = ti.min(C[C_F, i, nz - 1] * c_abs, C[C_F, i, nz - 1] * C[C_GV, i, nz - 1] * dz)
