@@ -265,6 +265,7 @@ class FlumeModel:
         self.last_dt = self.dt
         self.last_dt_u = 0.0  # the velocities' last step (momentum_step): Adams-Bashforth's step ratio
         self.adams_bashforth = o.momentum_time == "adams_bashforth"
+        self.fromm = o.vof_parallel_flux == "fromm"  # compile-time: the default kernel stays as it was
         self.iterations = 0
         self.residual = 0.0
         self.total_iterations = 0
@@ -475,7 +476,7 @@ class FlumeModel:
         momentum.correct(self.C, self.X, self.Z, self.par, dt_u, L, R, T, s, self.dims)
         momentum.extend(self.X, self.Z, self.gpu, self.dims)
         vof.advect(self.C, self.X, self.Z, self.par, self.stats, self.Pc if moving else self.C, dt, L, R, T, s,
-                   self.dims, moving)
+                   self.dims, moving, self.fromm)
         self.porosity_pending = False
         self.time += dt
         self.step_count += 1

@@ -48,20 +48,18 @@ S_CUT_LOSS, S_CUT_GAIN, S_BOUNDARY_IN, S_VOLUME = range(4)
 
 
 @ti.func
-def _donor_acceptor(c_abs, fd, fa, fdm, gvh, parallel, tvd, fromm):
+def _donor_acceptor(c_abs, fd, fa, fdm, gvh, parallel, tvd, fromm: ti.template()):
     """Volume through a face (per unit face area); see the module docstring."""
     result = 0.0
-    if parallel and tvd:  # second-order face value along the interface (van Leer, or Fromm's)
+    if parallel and tvd:  # limited second-order face value along the interface (van Leer)
         up = fd - fdm
         down = fa - fd
         phi = 0.0
-        if fromm:  # the central slope, unlimited: smooth crests keep their curvature; F in [0, 1]
-            phi = 0.5 * (up + down)
-        elif up * down > 0.0:
+        if up * down > 0.0:
             phi = 2.0 * up * down / (up + down)
         face = fd + 0.5 * (1.0 - ti.min(c_abs / ti.max(gvh, 1e-30), 1.0)) * phi
-        if fromm:
-            face = ti.math.clamp(face, 0.0, 1.0)
+        if ti.static(fromm):  # the central slope, unlimited (smooth crests keep their curvature), F in [0, 1]
+            face = ti.math.clamp(fd + 0.25 * (1.0 - ti.min(c_abs / ti.max(gvh, 1e-30), 1.0)) * (up + down), 0.0, 1.0)
         result = ti.min(face * c_abs, fd * gvh)
     else:
         fad = fd if parallel else fa
@@ -81,7 +79,8 @@ def _neighbour(i, k, q):
 
 @ti.kernel
 def advect(C: ND, X: ND, Z: ND, par: ND, stats: ND, Pc: ND, dt: float, left: ti.template(), right: ti.template(),
-           top: ti.template(), serial: ti.template(), dims: ti.template(), moving: ti.template()):
+           top: ti.template(), serial: ti.template(), dims: ti.template(), moving: ti.template(),
+           fromm: ti.template()):
     """One VOF step.  ``moving``: the porosity changes over the step to gamma_v^{n+1} = Pc[0]
     (moving_porosity.py): gamma_v^{n+1} F^{n+1} = gamma_v^n F^n + net inflow, and C_GV becomes
     gamma_v^{n+1}; otherwise Pc is not read."""
@@ -89,7 +88,6 @@ def advect(C: ND, X: ND, Z: ND, par: ND, stats: ND, Pc: ND, dt: float, left: ti.
     dx = par[P_DX]
     dz = par[P_DZ]
     tvd = par[P_VOF_TVD] > 0.5
-    fromm = par[P_VOF_TVD] > 1.5
     # interface orientation: 1 = normal along z (horizontal interface), 0 = along x
     ti.loop_config(serialize=serial)
     for i, k in ti.ndrange(nx, nz):
