@@ -43,8 +43,6 @@ TOLERANCE = {"still_tank.max_speed": ("abs", 1e-4), "dam_break.front": ("rel", 0
              "pile.height": ("abs", 0.05), "clump_pile.max_speed": ("abs", 5e-3), "clump_pile.max_overlap": ("abs", 3e-4),
              "clump_pile.height": ("abs", 0.05), "porous_dam_break.rms_035": ("rel", 0.02),
              "porous_dam_break.rms_075": ("rel", 0.02), "wave_maker.height": ("rel", 0.01),
-             "wave_maker_ab2.height": ("rel", 0.01), "wave_maker_ab2.period": ("rel", 0.005),
-             "wave_maker_fromm.height": ("rel", 0.01), "wave_maker_fromm.period": ("rel", 0.005),
              "wave_maker.period": ("rel", 0.005), "packing.swl_x": ("abs", 0.75), "packing.moved_max": ("abs", 0.0375),
              # the same sums in the same order; float32 sqrt and asin differ by backend: on llvmpipe the
              # area differs by 1.8e-9, its square by 5.6e-7, the covers not at all (2026-12-20); a
@@ -377,6 +375,11 @@ def check_paper_dem_wave(a):
     el = time.perf_counter() - t0
     return dict(stones=m.n, steps=steps, seconds=el, seconds_per_wave=el * T / (steps * m.dt), packing_s=t_pack,
                 particle_steps_per_s=m.n * steps / el)
+
+
+# the wave maker with other flume options (momentum_time, vof_parallel_flux): the wave maker's bounds
+TOLERANCE.update({f"{variant}.{field}": TOLERANCE[f"wave_maker.{field}"]
+                  for variant in ("wave_maker_ab2", "wave_maker_fromm") for field in ("height", "period")})
 
 
 CHECKS = {

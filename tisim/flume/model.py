@@ -254,7 +254,7 @@ class FlumeModel:
         par[[P_RHO, P_NU, P_G, P_ALPHA, P_DX, P_DZ, P_X0, P_Z0, P_INFLOW_U, P_INFLOW_TOP, P_THETA_MIN,
              P_NUT_CS, P_VOF_TVD, P_VOF_REDIST]] = [
                  o.density, o.viscosity, o.gravity, o.blend(), g.dx, g.dz, g.x0, g.z0, o.inflow_velocity,
-                 o.inflow_top, THETA_MIN, o.smagorinsky_constant, {"upwind": 0.0, "van_leer": 1.0, "fromm": 2.0}[o.vof_parallel_flux],
+                 o.inflow_top, THETA_MIN, o.smagorinsky_constant, 0.0 if o.vof_parallel_flux == "upwind" else 1.0,
                  1.0 if o.vof_redistribute else 0.0]
         self.par.from_numpy(par.astype(f))
         self.stats.from_numpy(np.zeros(4, f))
@@ -265,7 +265,9 @@ class FlumeModel:
         self.last_dt = self.dt
         self.last_dt_u = 0.0  # the velocities' last step (momentum_step): Adams-Bashforth's step ratio
         self.adams_bashforth = o.momentum_time == "adams_bashforth"
-        self.fromm = o.vof_parallel_flux == "fromm"  # compile-time: the default kernel stays as it was
+        # Fromm's slope is compile-time (vof.advect), so the default kernel stays as it was; the
+        # second-order parallel flux itself (van Leer or Fromm) is par[P_VOF_TVD] = 1
+        self.fromm = o.vof_parallel_flux == "fromm"
         self.iterations = 0
         self.residual = 0.0
         self.total_iterations = 0
@@ -642,7 +644,7 @@ class FlumeModel:
         a, s = sd["arrays"], sd["scalars"]
         for name in ("C", "X", "Z", "stats"):
             v = np.asarray(a[name])
-            if name in "XZ" and v.shape[0] == NF - 1:  # written before the Adams-Bashforth channel
+            if name in ("X", "Z") and v.shape[0] == NF - 1:  # written before the Adams-Bashforth channel
                 v = np.concatenate([v, np.full((1,) + v.shape[1:], NO_HISTORY, v.dtype)])
             getattr(self, name).from_numpy(v)
         self._open_faces = None
