@@ -15,6 +15,8 @@ section of docs/waves.md between its markers.
     python benchmarks/irregular_calibration.py --overrides '{"flume": {"advection_blend": 0.1}}' --label a01
         (a variant: its own JSON, results/irregular_calibration_{full,quick}_LABEL.json, not the doc)
     python benchmarks/irregular_calibration.py --report          # the doc again from the JSON
+    python benchmarks/irregular_calibration.py --derive-gain results/irregular_calibration_full.json
+        (the maker's drive correction that run calls for: flume.waves.drive_f, drive_gain)
 """
 from __future__ import annotations
 
@@ -35,6 +37,7 @@ SEPARATION = ("3Lp", "3Lp+0.125Lp", "3Lp+0.25Lp")
 # (full: f <= 0.275 Hz, c_g = 2.8 m/s, 77 s; quick: f <= 0.195 Hz, c_g = 4 m/s, 55 s)
 WINDOW = {False: 100.0, True: 80.0}
 TOLERANCE = 0.05  # the issue's: Hm0 at 1L, 2L, 3L within 5 % of the target
+GAIN_BIN = 0.025  # [Hz] the drive correction's bins (9-12 harmonics of the 600 s sea, 3 of the Welch spectrum each)
 MARK = ("<!-- irregular_calibration:start -->", "<!-- irregular_calibration:end -->")
 
 
@@ -174,6 +177,20 @@ def write_doc(doc: Path):
     print(f"wrote {doc}")
 
 
+def derived_gain(d: dict, width: float = GAIN_BIN):
+    """The drive correction (tisim.diagnostics.spectral.drive_gain) from a run's JSON: the three
+    gauges pooled, bins of about ``width`` [Hz] across the generated band, times the gain that
+    run was driven with (``flume.waves.drive_gain`` among its overrides, or none)."""
+    from tisim.diagnostics.spectral import drive_gain
+
+    lo, hi = d["band"]
+    edges = np.linspace(lo, hi, max(2, round((hi - lo) / width)) + 1)
+    rows = [d["gauges"][g] for g in GAUGES]
+    w = ((d.get("overrides") or {}).get("flume") or {}).get("waves") or {}
+    previous = (w["drive_f"], w["drive_gain"]) if w.get("drive_gain") else None
+    return drive_gain(np.asarray(rows[0]["f"]), [r["S"] for r in rows], [r["S_target"] for r in rows], edges, previous)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--quick", action="store_true")
@@ -182,7 +199,15 @@ def main(argv=None):
     ap.add_argument("--doc", default=str(ROOT / "docs" / "waves.md"))
     ap.add_argument("--overrides", default="", help="case overrides (JSON) of a variant; needs --label")
     ap.add_argument("--label", default="", help="a variant's name: its JSON beside the shipped case's, no doc")
+    ap.add_argument("--derive-gain", metavar="JSON", default="",
+                    help="print the drive correction (flume.waves.drive_f, drive_gain) a run's JSON calls for, and stop")
     a = ap.parse_args(argv)
+    if a.derive_gain:
+        sys.path.insert(0, str(ROOT))
+        f, gain = derived_gain(json.loads(Path(a.derive_gain).read_text()))
+        print("drive_f = [" + ", ".join(f"{v:.4f}" for v in f) + "]")
+        print("drive_gain = [" + ", ".join(f"{v:.3f}" for v in gain) + "]")
+        return
     if bool(a.overrides) != bool(a.label):
         ap.error("--overrides and --label go together (a variant is not the shipped case)")
     over = json.loads(a.overrides) if a.overrides else None

@@ -243,3 +243,74 @@ def test_stepped_sea_has_each_steps_height_and_no_jump():
         sea.eta(0.0, np.array([1.0, 700.0]))
     with pytest.raises(InputError, match="2 dz"):
         SteppedSea(base, [0.4, 3.0], 0.0, 100.0).check_grid(1.0, 0.25)
+
+
+def test_drive_gain_recovers_a_known_loss_and_iterates():
+    """The wave maker's drive correction (a laboratory's paddle calibration): a measured spectrum
+    that lost a known amplitude fraction per bin gives that fraction's inverse back exactly
+    (sqrt of the bins' energy ratio, three gauges pooled), and a run already driven with a gain
+    returns the product (the next iteration)."""
+    from tisim.diagnostics.spectral import drive_gain
+
+    f = np.linspace(0.0, 0.35, 351)
+    target = IrregularWave("jonswap", 3.0, 7.0, DEPTH).spectrum(f)
+    edges = np.array([0.07, 0.12, 0.17, 0.22, 0.275])
+    loss = np.array([0.99, 0.96, 0.90, 0.80])            # amplitude kept in each bin
+    kept = np.ones_like(f)
+    for j in range(4):
+        kept[(f >= edges[j]) & (f < edges[j + 1])] = loss[j]
+    gauges = [target * kept ** 2 * s for s in (0.97, 1.0, 1.03)]   # pooled: the gauges' spread cancels
+    centres, gain = drive_gain(f, gauges, [target * s for s in (0.97, 1.0, 1.03)], edges)
+    np.testing.assert_allclose(centres, 0.5 * (edges[:-1] + edges[1:]))
+    np.testing.assert_allclose(gain, 1.0 / loss, rtol=1e-12, err_msg="the gain must undo the amplitude lost per bin")
+    _, again = drive_gain(f, gauges, [target] * 3, edges, previous=(centres, np.full(4, 1.1)))
+    np.testing.assert_allclose(again, 1.1 * np.sqrt(3.0 / sum((0.97, 1.0, 1.03))) / loss, rtol=1e-12)
+    with pytest.raises(ValueError, match="no measured energy in the bin 0.3-0.35 Hz"):
+        drive_gain(f, [np.where(f < 0.3, target, 0.0)], [target], [0.07, 0.3, 0.35])
+
+
+def test_a_drive_gain_scales_the_made_sea_and_leaves_the_target():
+    """with_drive_gain: each component's amplitude times gain(f_i) (linear between the points,
+    end values beyond), the phases and frequencies kept; hs, height and the target spectrum stay
+    the uncorrected sea's (a stepped sea scales the drive by the target's heights).  Through the
+    case options: the maker's wave (make(drive=True)) carries the gain, the analysis's target
+    (make()) does not."""
+    from tisim.case import load_case
+
+    sea = IrregularWave("jonswap", 3.0, 7.0, DEPTH, seed=1, f_range=(0.07, 0.275), repeat=600.0)
+    pts, gains = (0.1, 0.2), (1.0, 1.5)
+    drive = sea.with_drive_gain(pts, gains)
+    want = np.interp(sea.f, pts, gains)
+    np.testing.assert_allclose(drive.a / sea.a, want, rtol=1e-12)
+    assert want.min() == 1.0 and want.max() == 1.5, "the end values hold beyond the points"
+    np.testing.assert_array_equal(drive.phase, sea.phase)
+    np.testing.assert_array_equal(drive.f, sea.f)
+    assert (drive.hs, drive.height) == (sea.hs, sea.height)
+    np.testing.assert_array_equal(drive.spectrum(sea.f), sea.spectrum(sea.f))
+    over = {"flume": {"waves": {"drive_f": list(pts), "drive_gain": list(gains)}}}
+    w = load_case("irregular_calibration", quick=True, overrides=over).options.flume.waves
+    made, target = w.make(DEPTH, 9.81, drive=True), w.make(DEPTH, 9.81)
+    np.testing.assert_allclose(made.a / target.a, np.interp(target.f, pts, gains), rtol=1e-12)
+    with pytest.raises(InputError, match="matching increasing"):
+        sea.with_drive_gain((0.2, 0.1), (1.0, 1.0))
+
+
+@pytest.mark.parametrize("waves, message", [
+    ({"drive_f": [0.1, 0.2], "drive_gain": [1.0]}, "drive_gain: 1 gains for 2 frequencies drive_f"),
+    ({"drive_f": [0.2, 0.1], "drive_gain": [1.0, 1.1]}, r"drive_f: got \[0.2, 0.1\]; the frequencies must be positive and increasing"),
+    ({"drive_f": [0.1, 0.2], "drive_gain": [1.0, 2.5]}, r"drive_gain: got \[1.0, 2.5\]; every gain must lie in 0.5 to 2"),
+])
+def test_a_bad_drive_correction_is_refused_with_the_key(waves, message):
+    from tisim.case import load_case
+    from tisim.options import CaseError
+
+    with pytest.raises(CaseError, match=message):
+        load_case("irregular_calibration", quick=True, overrides={"flume": {"waves": waves}})
+
+
+def test_a_drive_correction_on_a_regular_wave_is_refused():
+    from tisim.case import load_case
+    from tisim.options import CaseError
+
+    with pytest.raises(CaseError, match="drive_gain: given with theory = 'stokes5'"):
+        load_case("wave_calibration", overrides={"flume": {"waves": {"drive_f": [0.1, 0.2], "drive_gain": [1.0, 1.1]}}})

@@ -144,6 +144,58 @@ def test_irregular_calibration_case_makes_its_sea_at_every_gauge(tmp_path, recor
             assert s["Hm0_long"] < 0.1 * w.height, f"long waves below the band at {g}: Hm0 {s['Hm0_long']:.3f} m"
 
 
+def _quick_sea_states(tmp_path, name, waves):
+    """The quick irregular calibration run with ``waves`` overrides: per gauge (1, 2, 3 Lp) the
+    Welch spectrum and Hm0 over the band, and the same of the target (uncorrected) sea, over the
+    sea's one repeat period after 80 s (the record then holds exactly the target's Hs)."""
+    from tisim.diagnostics.spectral import sea_state
+    from tisim.io.results import open_results
+    from tisim.scene import Scene
+    from tisim.simulation import Simulation
+
+    case = load_case("irregular_calibration", quick=True, overrides={"flume": {"waves": waves}})
+    o = case.options.flume
+    w = o.waves
+    sea = w.make(o.wave_depth(), o.gravity)
+    band = tuple(w.f_range)
+    t0, t1 = 80.0, 80.0 + w.repeat - 0.5 * o.probe_every
+    Simulation(Scene(case).build(), tmp_path / name, log=lambda m: None).run()
+    out = {}
+    with open_results(tmp_path / name / "result.h5") as r:
+        for g in ("1Lp", "2Lp", "3Lp"):
+            d = r.series(f"flume/probes/{g}")
+            x = float(r.attrs(f"flume/probes/{g}")["x"])
+            out[g] = (sea_state(d["time"], d["eta"], t0, t1, band=band, segments=4),
+                      sea_state(d["time"], sea.eta(x, d["time"]), t0, t1, band=band, segments=4))
+    return out, band
+
+
+@pytest.mark.slow
+def test_a_drive_calibrated_in_the_empty_flume_makes_another_seeds_sea(tmp_path, record_property):
+    """The laboratory's wave calibration (docs/waves.md): the quick irregular calibration flume
+    run with seed 1 loses height on its way (Hm0 -7 … -9 % at 1-3 Lp on this 2 m x 0.5 m grid,
+    the loss growing with f); the drive correction its spectra call for
+    (tisim.diagnostics.spectral.drive_gain, bins of 0.025 Hz) then drives a sea of another seed
+    (2: other phases, the same spectrum), whose Hm0 must be within the issue's 5 % of the
+    target at every gauge.  The correction is not fitted to the sea it is checked on.  Measured
+    2026-12-21: seed 2 corrected +1.4 / -0.1 / -2.2 %."""
+    from tisim.diagnostics.spectral import drive_gain
+
+    raw, band = _quick_sea_states(tmp_path, "seed1", {"seed": 1})
+    edges = np.linspace(band[0], band[1], round((band[1] - band[0]) / 0.025) + 1)
+    f = raw["1Lp"][0]["f"]
+    fc, gain = drive_gain(f, [raw[g][0]["S"] for g in raw], [raw[g][1]["S"] for g in raw], edges)
+    record_property("drive gain (f Hz: gain)", ", ".join(f"{a:.3f}: {b:.3f}" for a, b in zip(fc, gain)))
+    assert gain.max() > 1.05 and gain[-1] > gain[1], "the flume loses most at the highest frequencies"
+    fixed, _ = _quick_sea_states(tmp_path, "seed2", {"seed": 2, "drive_f": fc.tolist(), "drive_gain": gain.tolist()})
+    for g, (s, t) in fixed.items():
+        err = s["Hm0"] / t["Hm0"] - 1
+        record_property(f"Hm0 at {g}, seed 2 with the seed-1 drive gain / target", f"{s['Hm0']:.3f} / {t['Hm0']:.3f} ({err:+.1%})")
+        assert abs(err) < 0.05, f"Hm0 at {g}: {s['Hm0']:.3f} m against the target's {t['Hm0']:.3f} m ({err:+.1%})"
+        r = raw[g][0]["Hm0"] / raw[g][1]["Hm0"] - 1
+        assert abs(err) < abs(r), f"the correction must bring {g} nearer the target (uncorrected seed 1: {r:+.1%})"
+
+
 def test_probe_names_that_would_nest_groups_in_the_results_are_refused():
     from tisim.options import CaseError
 

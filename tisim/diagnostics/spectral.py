@@ -20,6 +20,8 @@ onto a uniform one at its median step.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .waves import incident_reflected_fit, zero_crossing
@@ -181,3 +183,33 @@ def sea_state(t, eta, t_start: float, t_end: float = np.inf, band=None, segments
     out["Hm0_long"] = float(4.0 * np.sqrt(band_moments(fr, Sr, (0.0, lo - 0.5 * df))[0])) if lo > df else 0.0
     out["f"], out["S"] = f, S
     return out
+
+
+def drive_gain(f, spectra, targets, edges, previous=None):
+    """The wave maker's drive correction from a calibration run in the empty flume, as a
+    laboratory calibrates its paddle signal: in each frequency bin [edges[j], edges[j + 1]) [Hz]
+    the amplitude gain sqrt(sum S_target / sum S) of the measured spectra ``spectra`` against the
+    target sea's ``targets`` at the same gauges, over the same window and estimator (lists, one
+    per gauge, on the frequencies ``f``: the gauges are pooled), times the gain the run was
+    already driven with, ``previous`` = (f, gain) (an iteration).  Returns (bin centres [Hz],
+    gains), for ``flume.waves.drive_f`` and ``drive_gain``.  The correction holds for the grid,
+    step, height and period it was measured at: the flume's loss grows with the height."""
+    f = np.asarray(f, float)
+    edges = np.asarray(edges, float)
+    if edges.ndim != 1 or len(edges) < 3 or np.any(np.diff(edges) <= 0.0):
+        raise ValueError(f"drive_gain: edges must be at least 3 increasing frequencies (got {edges!r})")
+    S = np.sum([np.asarray(s, float) for s in spectra], axis=0)
+    St = np.sum([np.asarray(s, float) for s in targets], axis=0)
+    if S.shape != f.shape or St.shape != f.shape:
+        raise ValueError(f"drive_gain: spectra of shape {S.shape} and targets {St.shape} on {f.shape} frequencies")
+    centres, gains = [], []
+    for lo, hi in zip(edges[:-1], edges[1:]):
+        sel = (f >= lo) & (f < hi)
+        if not sel.any() or S[sel].sum() <= 0.0:
+            raise ValueError(f"drive_gain: no measured energy in the bin {lo:g}-{hi:g} Hz; widen it")
+        centres.append(0.5 * (lo + hi))
+        gains.append(math.sqrt(St[sel].sum() / S[sel].sum()))
+    centres, gains = np.array(centres), np.array(gains)
+    if previous is not None:
+        gains = gains * np.interp(centres, np.asarray(previous[0], float), np.asarray(previous[1], float))
+    return centres, gains

@@ -198,6 +198,23 @@ class IrregularWave:
         self.omega = 2.0 * np.pi * self.f
         self.k = np.array([linear_wavenumber(1.0 / fi, self.depth, self.g) for fi in self.f])
 
+    def with_drive_gain(self, f, gain) -> "IrregularWave":
+        """The sea a wave maker is driven with to make this one where it lost height on the way:
+        each component's amplitude times gain(f_i) (linear between the points (f [Hz], gain),
+        the end values beyond), the phases kept.  ``hs``, ``height`` and ``spectrum`` stay this
+        sea's (the target's), so a stepped sea scales the drive by the target's heights.  The
+        gain comes from a calibration run (tisim.diagnostics.spectral.drive_gain), as a
+        laboratory calibrates its paddle signal in the empty flume."""
+        f = np.asarray(f, float)
+        gain = np.asarray(gain, float)
+        if f.ndim != 1 or f.shape != gain.shape or len(f) < 2 or np.any(np.diff(f) <= 0.0):
+            raise InputError(f"a drive gain needs matching increasing frequencies and gains (got {f.shape}, {gain.shape})")
+        out = IrregularWave.__new__(IrregularWave)
+        out.__dict__.update(self.__dict__)
+        out.a = self.a * np.interp(self.f, f, gain)
+        out.drive_gain = (f.copy(), gain.copy())
+        return out
+
     @property
     def components(self) -> np.ndarray:
         """The components as a structured array of (f [Hz], a [m], phase [rad])."""

@@ -108,7 +108,7 @@ class WaveMaker:
     def __init__(self, options, grid):
         w = options.waves
         self.h = options.wave_depth()
-        self.wave = w.make(self.h, options.gravity)
+        self.wave = w.make(self.h, options.gravity, drive=True)  # drive_gain applied, if any
         self.ramp = w.ramp_periods * w.period
         self.x_b = grid.x0
         self.zc = grid.zc()

@@ -115,8 +115,24 @@ class WaveMakerOptions:
     step_duration: float = opt(0.0, unit="s", ge=0.0, doc="irregular with steps: the length of each step")
     step_start: float = opt(0.0, unit="s", ge=0.0, doc="irregular with steps: when the first step's duration starts (the first "
                                                       "height also holds before it: a coupled run's spin-up)")
+    drive_f: tuple[float, ...] = opt((), unit="Hz", doc="irregular: frequencies of the maker's drive correction (a laboratory's "
+                                     "wave calibration: tisim.diagnostics.spectral.drive_gain), increasing; () none")
+    drive_gain: tuple[float, ...] = opt((), doc="irregular: the drive's amplitude gain at each drive_f (0.5 to 2, linear in between, the "
+                                        "end values beyond): the maker makes the components a_i gain(f_i); the target sea, its "
+                                        "spectrum and Hs stay the uncorrected ones")
 
     def check(self):
+        if self.drive_f or self.drive_gain:
+            if self.theory != "irregular":
+                yield (f"drive_gain: given with theory = {self.theory!r}; a drive correction is for theory = \"irregular\"")
+            if len(self.drive_f) != len(self.drive_gain) or len(self.drive_f) < 2:
+                yield (f"drive_gain: {len(self.drive_gain)} gains for {len(self.drive_f)} frequencies drive_f; give both, "
+                       "of the same length, at least 2")
+            elif any(b <= a for a, b in zip(self.drive_f, self.drive_f[1:])) or self.drive_f[0] <= 0.0:
+                yield f"drive_f: got {list(self.drive_f)}; the frequencies must be positive and increasing (unit: Hz)"
+            elif not all(0.5 <= v <= 2.0 for v in self.drive_gain):
+                yield (f"drive_gain: got {list(self.drive_gain)}; every gain must lie in 0.5 to 2 (a larger correction says "
+                       "the grid does not carry the sea: refine it)")
         if self.repeat > 0.0 and self.theory != "irregular":
             yield (f"repeat: got {self.repeat:g} s with theory = {self.theory!r}; a repeat period is for theory = "
                    "\"irregular\" (a regular wave repeats after its period)")
@@ -135,8 +151,9 @@ class WaveMakerOptions:
             yield (f"step_duration: got {self.step_duration:g} s, under one peak period ({self.period:g} s): the "
                    "passage from one height to the next takes a period")
 
-    def make(self, depth: float, g: float):
-        """The wave this section describes, for a maker in ``depth`` [m]."""
+    def make(self, depth: float, g: float, drive: bool = False):
+        """The wave this section describes, for a maker in ``depth`` [m]; ``drive``: the sea the
+        maker makes, with ``drive_gain`` applied (the target sea without it)."""
         from .irregular import IrregularWave
         from .waves import make_wave
 
@@ -146,6 +163,8 @@ class WaveMakerOptions:
             sea = IrregularWave(self.spectrum, self.height, self.period, depth, self.gamma, self.components, self.seed,
                                 self.f_range if self.f_range[1] > 0.0 else None, g,
                                 self.repeat if self.repeat > 0.0 else None)
+            if drive and self.drive_gain:
+                sea = sea.with_drive_gain(self.drive_f, self.drive_gain)
             return SteppedSea(sea, self.steps, self.step_start, self.step_duration) if self.steps else sea
         return make_wave(self.theory, self.height, self.period, depth, g, self.definition, self.stream_order)
 
