@@ -178,7 +178,7 @@ def test_a_drive_calibrated_in_the_empty_flume_makes_another_seeds_sea(tmp_path,
     (tisim.diagnostics.spectral.drive_gain, bins of 0.025 Hz) then drives a sea of another seed
     (2: other phases, the same spectrum), whose Hm0 must be within the issue's 5 % of the
     target at every gauge.  The correction is not fitted to the sea it is checked on.  Measured
-    2026-12-21: seed 2 corrected +1.4 / -0.1 / -2.2 %."""
+    2026-12-21: seed 2 corrected +3.0 / +1.1 / -0.3 % (uncorrected -7.0 / -7.7 / -9.3 %)."""
     from tisim.diagnostics.spectral import drive_gain
 
     raw, band = _quick_sea_states(tmp_path, "seed1", {"seed": 1})
