@@ -89,3 +89,48 @@ def test_an_internal_error_keeps_its_traceback_and_asks_for_a_report(monkeypatch
     assert cli.main(["cases"]) == 1
     err = capsys.readouterr().err
     assert "Traceback" in err and "ZeroDivisionError: a bug" in err and "this is a bug in tisim" in err, err
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["wave_calibration"], "flume.waves.theory is 'stokes5' in wave_calibration; a drive calibration is for irregular seas"),
+    (["revetment_stepwise"], "revetment_stepwise is not a flume-only case"),
+    (["irregular_calibration", "--gauges", "1Lp,nowhere"], "--gauges nowhere: not among the case's probes (1Lp, 2Lp, 3Lp"),
+    (["irregular_calibration", "--quick", "--start", "200"], "the window 200-400 s does not fit in run.end_time = 280 s"),
+])
+def test_calibrate_refuses_what_it_cannot_calibrate_before_running(argv, message, tmp_path, capsys):
+    """`tisim calibrate` (the drive calibrated in the empty flume) refuses a regular wave, a case
+    with stones, an unknown gauge and a window the run does not hold: exit 2, one line naming
+    the key, and no output folder made."""
+    from tisim.cli import main
+
+    out = tmp_path / "out"
+    assert main(["calibrate", *argv, "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert message in err, err
+    assert not out.exists(), "a refused calibration must not make its output folder"
+
+
+@pytest.mark.slow
+def test_calibrate_prints_the_drive_the_empty_flume_calls_for(tmp_path):
+    """`tisim calibrate irregular_calibration --quick`: the quick flume's Hm0 at the three gauges
+    against the target sea (the benchmark's figures, -7.0 / -7.7 / -9.3 %, within 0.2 points),
+    a gain that grows with f, and two lines that a case accepts as they are printed."""
+    import json
+
+    from tisim.case import load_case
+
+    r = tisim("calibrate", "irregular_calibration", "--quick", "--out", str(tmp_path / "cal"), timeout=600)
+    assert r.returncode == 0, r.stderr
+    d = json.loads((tmp_path / "cal" / "calibration.json").read_text())
+    for g, want in (("1Lp", -0.070), ("2Lp", -0.077), ("3Lp", -0.093)):
+        got = d["gauges"][g]["Hm0"] / d["gauges"][g]["Hm0_target"] - 1
+        assert abs(got - want) < 0.002, f"Hm0 at {g}: {got:+.2%} against the benchmark's {want:+.1%}"
+    gain = d["drive_gain"]
+    assert 1.15 < gain[-1] < 1.45 and gain[-1] > gain[1] > 0.95, f"gain {gain}: it must undo a loss growing with f"
+    lines = [ln for ln in r.stdout.splitlines() if ln.startswith(("drive_f = ", "drive_gain = "))]
+    assert len(lines) == 2, r.stdout
+    import tomllib
+
+    waves = tomllib.loads("\n".join(lines))
+    case = load_case("irregular_calibration", quick=True, overrides={"flume": {"waves": waves}})
+    assert case.options.flume.waves.drive_gain == pytest.approx(tuple(gain), abs=5e-4)

@@ -1,4 +1,4 @@
-"""Command line: ``tisim run | render | info | bench | cases``."""
+"""Command line: ``tisim run | calibrate | render | info | bench | cases``."""
 from __future__ import annotations
 
 import argparse
@@ -114,6 +114,43 @@ def _report_coupled(summary: dict):
           f"moved more than D")
     print(f"time: packing {t['prepare']:.0f} s, flume {t['flume']:.0f} s, "
           f"stones {t['stones']:.0f} s, output {t['output']:.0f} s")
+
+
+def cmd_calibrate(args) -> int:
+    """The drive calibrated in the empty flume: run the case, print the drive correction."""
+    from .case import load_case
+    from .flume import calibration
+    from .io.folders import claim_output_folder
+    from .scene import Scene
+    from .simulation import Simulation
+
+    case = load_case(args.case, quick=args.quick)
+    _check_quick(case, args)
+    gauges = [g for g in args.gauges.split(",") if g] if args.gauges else None
+    p = calibration.plan(case, gauges, args.start, args.bin)   # refused before anything runs
+    out = claim_output_folder(args.out or f"runs/calibrate_{calibration.case_label(case)}", overwrite=args.overwrite)
+    info = _init(args)
+    sim = Simulation(Scene(case).build(), out, overwrite=args.overwrite)
+    sim.log(f"calibrating the drive of {calibration.case_label(case)} ({'quick' if args.quick else 'full'}) on {info.arch}: gauges "
+            f"{', '.join(p['gauges'])}, window {p['window'][0]:.0f}-{p['window'][1]:.0f} s; output in {out}")
+    summary = sim.run()
+    if summary.status != "finished":
+        print(f"tisim: {summary.message}: no calibration from an unfinished run", file=sys.stderr)
+        return EXIT_RUN_STOPPED
+    result = calibration.analyse(summary.result, case, p)
+    calibration.write(result, out)
+    for g, r in result["gauges"].items():
+        print(f"{g} (x = {r['x']:g} m): Hm0 {r['Hm0']:.3f} m against the target sea's {r['Hm0_target']:.3f} m "
+              f"({r['Hm0'] / r['Hm0_target'] - 1:+.1%})")
+    print(("the drive this run calls for (times its own drive_gain); " if result["previous"] else
+           "the drive this run calls for; ") + "put into [flume.waves] of the case with the structure:")
+    print(calibration.case_lines(result))
+    bad = [v for v in result["drive_gain"] if not 0.5 <= v <= 2.0]
+    if bad:
+        print(f"tisim: warning: gains {bad} lie outside 0.5-2, which a case refuses: the grid does not carry this sea "
+              "(refine it)", file=sys.stderr)
+    print(f"written: {out / 'calibration.json'}")
+    return 0
 
 
 def cmd_info(args) -> int:
@@ -244,6 +281,17 @@ def _parser() -> argparse.ArgumentParser:
         q.add_argument("--precision", default=argparse.SUPPRESS, choices=("64", "32"))
         q.add_argument("--threads", type=_positive_int, default=argparse.SUPPRESS, help="CPU threads")
     r.set_defaults(func=cmd_run)
+    k = sub.add_parser("calibrate", help="calibrate an irregular sea's drive in the empty flume (the laboratory's "
+                       "wave calibration): run the case, print flume.waves.drive_f and drive_gain")
+    k.add_argument("case", help="a flume-only case with an irregular sea and its gauges (no structure)")
+    k.add_argument("--gauges", default="", help="probe names to pool, comma-separated (default: every probe)")
+    k.add_argument("--start", type=float, default=None, help="analysis start [s] (default: the ramp and the slowest "
+                   "component's travel to the farthest gauge)")
+    k.add_argument("--bin", type=float, default=0.025, help="width of the correction's frequency bins [Hz] (default 0.025)")
+    k.add_argument("--out", default=None, help="output folder (default runs/calibrate_CASE)")
+    k.add_argument("--quick", action="store_true", help="apply the case's [quick] overrides")
+    k.add_argument("--overwrite", action="store_true", help="replace the result already in --out")
+    k.set_defaults(func=cmd_calibrate)
     i = sub.add_parser("info", help="versions, arch and device")
     i.set_defaults(func=cmd_info)
     d = sub.add_parser("render", help="frames and animation again from a result.h5")
