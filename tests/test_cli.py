@@ -96,6 +96,8 @@ def test_an_internal_error_keeps_its_traceback_and_asks_for_a_report(monkeypatch
     (["revetment_stepwise"], "revetment_stepwise is not a flume-only case"),
     (["irregular_calibration", "--gauges", "1Lp,nowhere"], "--gauges nowhere: not among the case's probes (1Lp, 2Lp, 3Lp"),
     (["irregular_calibration", "--quick", "--start", "200"], "the window 200-400 s does not fit in run.end_time = 280 s"),
+    (["irregular_calibration", "--heights", "3,1.5"], "--heights 3,1.5: give two or more positive, increasing heights"),
+    (["irregular_calibration", "--quick", "--heights", "0.5,3"], "flume.waves.height"),
 ])
 def test_calibrate_refuses_what_it_cannot_calibrate_before_running(argv, message, tmp_path, capsys):
     """`tisim calibrate` (the drive calibrated in the empty flume) refuses a regular wave, a case
@@ -134,3 +136,29 @@ def test_calibrate_prints_the_drive_the_empty_flume_calls_for(tmp_path):
     waves = tomllib.loads("\n".join(lines))
     case = load_case("irregular_calibration", quick=True, overrides={"flume": {"waves": waves}})
     assert case.options.flume.waves.drive_gain == pytest.approx(tuple(gain), abs=5e-4)
+
+
+@pytest.mark.slow
+def test_calibrate_at_several_heights_prints_a_table_a_stepped_case_takes(tmp_path):
+    """`tisim calibrate irregular_calibration --quick --heights 1.5,3`: one run per height; the
+    loss grows with the height (the quick flume's 3 Lp: -4.4 % at Hs 1.5 m, -9.3 % at 3 m,
+    measured 2026-12-21), so the 3 m row's gain at the band's top exceeds the 1.5 m row's; the
+    printed drive_f, drive_heights and drive_gains load into the stepped case as they are."""
+    import json
+    import tomllib
+
+    from tisim.case import load_case
+
+    r = tisim("calibrate", "irregular_calibration", "--quick", "--heights", "1.5,3", "--out", str(tmp_path / "cal"),
+              timeout=900)
+    assert r.returncode == 0, r.stderr
+    d = {h: json.loads((tmp_path / "cal" / f"hs_{h}" / "calibration.json").read_text()) for h in ("1.5", "3")}
+    loss = {h: d[h]["gauges"]["3Lp"]["Hm0"] / d[h]["gauges"]["3Lp"]["Hm0_target"] - 1 for h in d}
+    assert loss["3"] < loss["1.5"] - 0.03, f"the loss at 3Lp must grow with the height: {loss}"
+    assert d["3"]["drive_gain"][-1] > d["1.5"]["drive_gain"][-1] + 0.1, (d["1.5"]["drive_gain"], d["3"]["drive_gain"])
+    lines = [ln for ln in r.stdout.splitlines() if ln.startswith(("drive_f = ", "drive_heights = ", "drive_gains = "))]
+    assert len(lines) == 3, r.stdout
+    waves = tomllib.loads("\n".join(lines))
+    w = load_case("revetment_stepwise", quick=True, overrides={"flume": {"waves": waves}}).options.flume.waves
+    assert w.drive_heights == (1.5, 3.0)
+    assert w.drive_gains[1] == pytest.approx(tuple(d["3"]["drive_gain"]), abs=5e-4)

@@ -314,3 +314,47 @@ def test_a_drive_correction_on_a_regular_wave_is_refused():
 
     with pytest.raises(CaseError, match="drive_gain: given with theory = 'stokes5'"):
         load_case("wave_calibration", overrides={"flume": {"waves": {"drive_f": [0.1, 0.2], "drive_gain": [1.0, 1.1]}}})
+
+
+def test_a_drive_table_gives_each_step_of_a_stepped_sea_its_heights_gain():
+    """drive_heights / drive_gains (a stepped sea's drive: the flume's loss grows with the
+    height): the maker's components in step k are the target's times heights[k] / hs times the
+    gain row interpolated linearly in height at heights[k] (the end rows beyond), and at the
+    sea's own Hs for a sea without steps; the target sea stays uncorrected."""
+    from tisim.case import load_case
+
+    f_pts, heights, rows = [0.1, 0.2], [1.0, 3.0], [[1.0, 1.1], [1.1, 1.5]]
+    waves = {"drive_f": f_pts, "drive_heights": heights, "drive_gains": rows}
+    w = load_case("revetment_stepwise", overrides={"flume": {"waves": waves}}).options.flume.waves
+    stepped, target = w.make(DEPTH, 9.81, drive=True), w.make(DEPTH, 9.81)
+    base = target.wave
+    for k, h in enumerate(w.steps):   # 1.0 ... 3.0 m
+        t = w.step_start + (k + 0.5) * w.step_duration
+        made = stepped._scaled(stepped.factor(t))
+        row = [np.interp(h, heights, [r[j] for r in rows]) for j in range(2)]
+        want = base.a * (h / base.hs) * np.interp(base.f, f_pts, row)
+        np.testing.assert_allclose(made.a, want, rtol=1e-12, err_msg=f"step {k} (Hs {h} m)")
+        np.testing.assert_allclose(target._scaled(target.factor(t)).a, base.a * h / base.hs, rtol=1e-12)
+    one = load_case("irregular_calibration", quick=True, overrides={"flume": {"waves": waves}}).options.flume.waves
+    made, plain = one.make(DEPTH, 9.81, drive=True), one.make(DEPTH, 9.81)
+    np.testing.assert_allclose(made.a / plain.a, np.interp(plain.f, f_pts, [1.1, 1.5]), rtol=1e-12,
+                               err_msg="Hs = 3 m takes the 3 m row")
+    assert one.drive_row(2.0) == (tuple(f_pts), (1.05, 1.3)), "half-way between the rows"
+
+
+@pytest.mark.parametrize("waves, message", [
+    ({"drive_f": [0.1, 0.2], "drive_heights": [1.0, 2.0], "drive_gains": [[1.0, 1.1]]},
+     "drive_gains: 1 rows for 2 drive_heights"),
+    ({"drive_f": [0.1, 0.2], "drive_heights": [2.0, 1.0], "drive_gains": [[1.0, 1.1], [1.0, 1.2]]},
+     r"drive_heights: got \[2.0, 1.0\]; the heights must be positive and increasing"),
+    ({"drive_f": [0.1, 0.2], "drive_gain": [1.0, 1.1], "drive_heights": [1.0, 2.0], "drive_gains": [[1.0, 1.1], [1.0, 1.2]]},
+     "drive_gains: given with drive_gain"),
+    ({"drive_f": [0.1, 0.2], "drive_heights": [1.0, 2.0], "drive_gains": [[1.0, 1.1], [1.0]]},
+     "drive_gains: 2/1 gains for 2 frequencies drive_f"),
+])
+def test_a_bad_drive_table_is_refused_with_the_key(waves, message):
+    from tisim.case import load_case
+    from tisim.options import CaseError
+
+    with pytest.raises(CaseError, match=message):
+        load_case("irregular_calibration", quick=True, overrides={"flume": {"waves": waves}})

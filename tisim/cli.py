@@ -117,39 +117,58 @@ def _report_coupled(summary: dict):
 
 
 def cmd_calibrate(args) -> int:
-    """The drive calibrated in the empty flume: run the case, print the drive correction."""
+    """The drive calibrated in the empty flume: run the case (once per height with --heights),
+    print the drive correction's case-file lines."""
     from .case import load_case
+    from .errors import InputError
     from .flume import calibration
     from .io.folders import claim_output_folder
     from .scene import Scene
     from .simulation import Simulation
 
-    case = load_case(args.case, quick=args.quick)
-    _check_quick(case, args)
+    heights = None
+    if args.heights:
+        try:
+            heights = [float(v) for v in args.heights.split(",") if v.strip()]
+        except ValueError:
+            raise InputError(f"--heights {args.heights!r}: give significant heights in m, comma-separated") from None
+        if len(heights) < 2 or min(heights) <= 0.0 or any(b <= a for a, b in zip(heights, heights[1:])):
+            raise InputError(f"--heights {args.heights}: give two or more positive, increasing heights (m)")
     gauges = [g for g in args.gauges.split(",") if g] if args.gauges else None
-    p = calibration.plan(case, gauges, args.start, args.bin)   # refused before anything runs
-    out = claim_output_folder(args.out or f"runs/calibrate_{calibration.case_label(case)}", overwrite=args.overwrite)
+    runs = []   # (height or None, case, plan), all checked before anything runs
+    for h in heights or [None]:
+        over = {"flume": {"waves": {"height": h}}} if h is not None else None
+        case = load_case(args.case, quick=args.quick, overrides=over)
+        _check_quick(case, args)
+        runs.append((h, case, calibration.plan(case, gauges, args.start, args.bin)))
+    label = calibration.case_label(runs[0][1])
+    out = claim_output_folder(args.out or f"runs/calibrate_{label}", overwrite=args.overwrite)
     info = _init(args)
-    sim = Simulation(Scene(case).build(), out, overwrite=args.overwrite)
-    sim.log(f"calibrating the drive of {calibration.case_label(case)} ({'quick' if args.quick else 'full'}) on {info.arch}: gauges "
-            f"{', '.join(p['gauges'])}, window {p['window'][0]:.0f}-{p['window'][1]:.0f} s; output in {out}")
-    summary = sim.run()
-    if summary.status != "finished":
-        print(f"tisim: {summary.message}: no calibration from an unfinished run", file=sys.stderr)
-        return EXIT_RUN_STOPPED
-    result = calibration.analyse(summary.result, case, p)
-    calibration.write(result, out)
-    for g, r in result["gauges"].items():
-        print(f"{g} (x = {r['x']:g} m): Hm0 {r['Hm0']:.3f} m against the target sea's {r['Hm0_target']:.3f} m "
-              f"({r['Hm0'] / r['Hm0_target'] - 1:+.1%})")
-    print(("the drive this run calls for (times its own drive_gain); " if result["previous"] else
-           "the drive this run calls for; ") + "put into [flume.waves] of the case with the structure:")
-    print(calibration.case_lines(result))
-    bad = [v for v in result["drive_gain"] if not 0.5 <= v <= 2.0]
+    results = []
+    for h, case, p in runs:
+        folder = out if h is None else out / f"hs_{h:g}"
+        sim = Simulation(Scene(case).build(), folder, overwrite=args.overwrite)
+        sim.log(f"calibrating the drive of {label} ({'quick' if args.quick else 'full'}"
+                f"{'' if h is None else f', Hs = {h:g} m'}) on {info.arch}: gauges {', '.join(p['gauges'])}, window "
+                f"{p['window'][0]:.0f}-{p['window'][1]:.0f} s; output in {folder}")
+        summary = sim.run()
+        if summary.status != "finished":
+            print(f"tisim: {summary.message}: no calibration from an unfinished run", file=sys.stderr)
+            return EXIT_RUN_STOPPED
+        result = calibration.analyse(summary.result, case, p)
+        calibration.write(result, folder)
+        results.append(result)
+        for g, r in result["gauges"].items():
+            print(f"{'' if h is None else f'Hs {h:g} m: '}{g} (x = {r['x']:g} m): Hm0 {r['Hm0']:.3f} m against the "
+                  f"target sea's {r['Hm0_target']:.3f} m ({r['Hm0'] / r['Hm0_target'] - 1:+.1%})")
+    print(("the drive these runs call for (times their own gain); " if results[0]["previous"] else
+           "the drive these runs call for; ") + "put into [flume.waves] of the case with the structure:")
+    print(calibration.case_lines(results[0]) if heights is None else calibration.case_lines(results[0], heights, results))
+    bad = [v for r in results for v in r["drive_gain"] if not 0.5 <= v <= 2.0]
     if bad:
         print(f"tisim: warning: gains {bad} lie outside 0.5-2, which a case refuses: the grid does not carry this sea "
               "(refine it)", file=sys.stderr)
-    print(f"written: {out / 'calibration.json'}")
+    print(f"written: {out}/{'' if heights is None else 'hs_*/'}calibration.json")
     return 0
 
 
@@ -287,6 +306,8 @@ def _parser() -> argparse.ArgumentParser:
     k.add_argument("--gauges", default="", help="probe names to pool, comma-separated (default: every probe)")
     k.add_argument("--start", type=float, default=None, help="analysis start [s] (default: the ramp and the slowest "
                    "component's travel to the farthest gauge)")
+    k.add_argument("--heights", default="", help="significant heights [m], comma-separated: one run per height and a "
+                   "table (drive_heights, drive_gains) for a stepped sea (default: the case's height, one row)")
     k.add_argument("--bin", type=float, default=0.025, help="width of the correction's frequency bins [Hz] (default 0.025)")
     k.add_argument("--out", default=None, help="output folder (default runs/calibrate_CASE)")
     k.add_argument("--quick", action="store_true", help="apply the case's [quick] overrides")

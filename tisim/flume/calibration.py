@@ -80,7 +80,7 @@ def plan(case, gauges=None, start=None, bin_width: float = BIN_WIDTH) -> dict:
                          f"peak periods at least (the ramp and the travel to the farthest gauge take {t0:.0f} s); "
                          "lengthen run.end_time")
     nbins = max(2, round((hi - lo) / bin_width))
-    previous = (tuple(w.drive_f), tuple(w.drive_gain)) if w.drive_gain else None
+    previous = w.drive_row(w.height)   # the run's own drive gain, if any: the result is the product (an iteration)
     # x from the maker (the wave's own coordinate: the maker is at the flume's left end)
     return dict(gauges=chosen, window=(t0, t1), edges=np.linspace(lo, hi, nbins + 1), previous=previous,
                 x={g: xs[g] - f.x[0] for g in chosen})
@@ -114,10 +114,15 @@ def analyse(result_file, case, p: dict) -> dict:
                 band=list(band), previous=None if p["previous"] is None else [list(v) for v in p["previous"]])
 
 
-def case_lines(result: dict) -> str:
-    """The two lines for the case file's [flume.waves] (or its inline waves table)."""
-    return ("drive_f = [" + ", ".join(f"{v:.4f}" for v in result["drive_f"]) + "]\n"
-            "drive_gain = [" + ", ".join(f"{v:.3f}" for v in result["drive_gain"]) + "]")
+def case_lines(result: dict, heights=None, rows=None) -> str:
+    """The lines for the case file's [flume.waves] (or its inline waves table): drive_f and
+    drive_gain of one calibration, or with ``heights`` and ``rows`` (one result per height)
+    drive_heights and drive_gains."""
+    f = "drive_f = [" + ", ".join(f"{v:.4f}" for v in result["drive_f"]) + "]"
+    if heights is None:
+        return f + "\ndrive_gain = [" + ", ".join(f"{v:.3f}" for v in result["drive_gain"]) + "]"
+    table = ", ".join("[" + ", ".join(f"{v:.3f}" for v in r["drive_gain"]) + "]" for r in rows)
+    return f + "\ndrive_heights = [" + ", ".join(f"{h:g}" for h in heights) + "]\ndrive_gains = [" + table + "]"
 
 
 def write(result: dict, out: Path):

@@ -277,14 +277,16 @@ class IrregularWave:
 class SteppedSea:
     """An irregular sea whose significant height is changed in steps, as a model test raises it
     (Aikawa et al. 2001: Hs from 1.0 to 3.0 m): the components of ``wave`` (drawn for its
-    ``hs``) scaled by ``heights[k] / wave.hs`` in step k.  Step k (0-based) holds for
+    ``hs``) scaled by ``heights[k] / wave.hs`` in step k (and, for a maker, by ``drive(H)``'s
+    gain at the height H in force: height [m] -> (f [Hz], gain), WaveMakerOptions.drive_row).  Step k (0-based) holds for
     t in [start + k duration, start + (k + 1) duration) [s]; the first also before ``start``,
     the last after its end.  At each step's start the factor passes from the old to the new
     height along a half cosine over ``transition`` [s] (default: one peak period), so the maker
     is never given a jump.  The sea is linear: a scaled sea is the same sea of another height.
     Every other attribute is ``wave``'s (``period`` is its tp, ``height`` its hs)."""
 
-    def __init__(self, wave: IrregularWave, heights, start: float, duration: float, transition: float | None = None):
+    def __init__(self, wave: IrregularWave, heights, start: float, duration: float, transition: float | None = None,
+                 drive=None):
         heights = [float(h) for h in heights]
         if not heights or min(heights) <= 0.0 or not all(math.isfinite(h) for h in heights):
             raise InputError(f"steps = {heights!r}: give one or more positive heights [m]")
@@ -293,6 +295,7 @@ class SteppedSea:
         self.wave, self.heights = wave, heights
         self.start, self.duration = float(start), float(duration)
         self.transition = float(wave.tp if transition is None else transition)
+        self.drive = drive  # height [m] -> (f, gain) of the drive correction (WaveMakerOptions.drive_row), or None
         self._scaled_cache = {}
 
     def __getattr__(self, name):
@@ -328,6 +331,9 @@ class SteppedSea:
             w.__dict__.update(self.wave.__dict__)
             w.a = self.wave.a * c
             w.hs = w.height = self.wave.hs * c
+            if self.drive is not None:   # the drive's gain at this height (a maker: the loss grows with it)
+                fg, gain = self.drive(w.hs)
+                w.a = w.a * np.interp(self.wave.f, fg, gain)
             if len(self._scaled_cache) > 64:
                 self._scaled_cache.clear()
             self._scaled_cache[c] = w

@@ -6,6 +6,8 @@ import math
 from dataclasses import dataclass
 from typing import Optional
 
+import numpy as np
+
 from ..options import REQUIRED, Point, Polyline, opt, section
 
 
@@ -120,19 +122,14 @@ class WaveMakerOptions:
     drive_gain: tuple[float, ...] = opt((), doc="irregular: the drive's amplitude gain at each drive_f (0.5 to 2, linear in between, the "
                                         "end values beyond): the maker makes the components a_i gain(f_i); the target sea, its "
                                         "spectrum and Hs stay the uncorrected ones")
+    drive_heights: tuple[float, ...] = opt((), unit="m", doc="irregular: significant heights at which the rows of drive_gains were "
+                                           "measured, increasing (a stepped sea's drive: the loss grows with the height)")
+    drive_gains: tuple[tuple[float, ...], ...] = opt((), doc="irregular: one row of gains at drive_f per drive_heights entry (instead "
+                                                     "of drive_gain): the maker's gain at Hs is interpolated linearly between "
+                                                     "the rows (the end rows beyond), step by step for a stepped sea")
 
     def check(self):
-        if self.drive_f or self.drive_gain:
-            if self.theory != "irregular":
-                yield (f"drive_gain: given with theory = {self.theory!r}; a drive correction is for theory = \"irregular\"")
-            if len(self.drive_f) != len(self.drive_gain) or len(self.drive_f) < 2:
-                yield (f"drive_gain: {len(self.drive_gain)} gains for {len(self.drive_f)} frequencies drive_f; give both, "
-                       "of the same length, at least 2")
-            elif any(b <= a for a, b in zip(self.drive_f, self.drive_f[1:])) or self.drive_f[0] <= 0.0:
-                yield f"drive_f: got {list(self.drive_f)}; the frequencies must be positive and increasing (unit: Hz)"
-            elif not all(0.5 <= v <= 2.0 for v in self.drive_gain):
-                yield (f"drive_gain: got {list(self.drive_gain)}; every gain must lie in 0.5 to 2 (a larger correction says "
-                       "the grid does not carry the sea: refine it)")
+        yield from self._drive_problems()
         if self.repeat > 0.0 and self.theory != "irregular":
             yield (f"repeat: got {self.repeat:g} s with theory = {self.theory!r}; a repeat period is for theory = "
                    "\"irregular\" (a regular wave repeats after its period)")
@@ -151,6 +148,51 @@ class WaveMakerOptions:
             yield (f"step_duration: got {self.step_duration:g} s, under one peak period ({self.period:g} s): the "
                    "passage from one height to the next takes a period")
 
+    def _drive_problems(self):
+        if not (self.drive_f or self.drive_gain or self.drive_gains or self.drive_heights):
+            return
+        if self.theory != "irregular":
+            yield f"drive_gain: given with theory = {self.theory!r}; a drive correction is for theory = \"irregular\""
+            return
+        if self.drive_gain and (self.drive_gains or self.drive_heights):
+            yield "drive_gains: given with drive_gain; give one row (drive_gain) or a row per height (drive_heights, drive_gains)"
+            return
+        if self.drive_gains or self.drive_heights:
+            rows, heights = self.drive_gains, self.drive_heights
+            if len(rows) != len(heights) or len(heights) < 2:
+                yield (f"drive_gains: {len(rows)} rows for {len(heights)} drive_heights; give a row per height, at least 2 "
+                       "(one height: drive_gain)")
+                return
+            if heights[0] <= 0.0 or any(b <= a for a, b in zip(heights, heights[1:])):
+                yield f"drive_heights: got {list(heights)}; the heights must be positive and increasing (unit: m)"
+                return
+        else:
+            rows = (self.drive_gain,)
+        if any(len(r) != len(self.drive_f) for r in rows) or len(self.drive_f) < 2:
+            key = "drive_gain" if self.drive_gain else "drive_gains"
+            yield (f"{key}: {'/'.join(str(len(r)) for r in rows)} gains for {len(self.drive_f)} frequencies drive_f; "
+                   "give both, of the same length, at least 2")
+        elif any(b <= a for a, b in zip(self.drive_f, self.drive_f[1:])) or self.drive_f[0] <= 0.0:
+            yield f"drive_f: got {list(self.drive_f)}; the frequencies must be positive and increasing (unit: Hz)"
+        else:
+            for r in rows:
+                if not all(0.5 <= v <= 2.0 for v in r):
+                    key = "drive_gain" if self.drive_gain else "drive_gains"
+                    yield (f"{key}: got {list(r)}; every gain must lie in 0.5 to 2 (a larger correction says the grid "
+                           "does not carry the sea: refine it)")
+                    break
+
+    def drive_row(self, height: float):
+        """(drive_f, gains) of the maker's drive correction at significant height ``height`` [m]:
+        drive_gain as it is, or drive_gains interpolated linearly between drive_heights (the end
+        rows beyond); None without a correction."""
+        if self.drive_gain:
+            return tuple(self.drive_f), tuple(self.drive_gain)
+        if self.drive_gains:
+            cols = zip(*self.drive_gains)
+            return tuple(self.drive_f), tuple(float(np.interp(height, self.drive_heights, c)) for c in cols)
+        return None
+
     def make(self, depth: float, g: float, drive: bool = False):
         """The wave this section describes, for a maker in ``depth`` [m]; ``drive``: the sea the
         maker makes, with ``drive_gain`` applied (the target sea without it)."""
@@ -163,9 +205,11 @@ class WaveMakerOptions:
             sea = IrregularWave(self.spectrum, self.height, self.period, depth, self.gamma, self.components, self.seed,
                                 self.f_range if self.f_range[1] > 0.0 else None, g,
                                 self.repeat if self.repeat > 0.0 else None)
-            if drive and self.drive_gain:
-                sea = sea.with_drive_gain(self.drive_f, self.drive_gain)
-            return SteppedSea(sea, self.steps, self.step_start, self.step_duration) if self.steps else sea
+            if self.steps:
+                return SteppedSea(sea, self.steps, self.step_start, self.step_duration,
+                                  drive=self.drive_row if drive and self.drive_row(self.height) else None)
+            row = self.drive_row(self.height) if drive else None
+            return sea.with_drive_gain(*row) if row else sea
         return make_wave(self.theory, self.height, self.period, depth, g, self.definition, self.stream_order)
 
 
