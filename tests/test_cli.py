@@ -1,4 +1,5 @@
 """The command line: info, cases, and a quick run end to end in a fresh process."""
+import re
 import subprocess
 import sys
 
@@ -98,6 +99,8 @@ def test_an_internal_error_keeps_its_traceback_and_asks_for_a_report(monkeypatch
     (["irregular_calibration", "--quick", "--start", "200"], "the window 200-400 s does not fit in run.end_time = 280 s"),
     (["irregular_calibration", "--heights", "3,1.5"], "--heights 3,1.5: give two or more positive, increasing heights"),
     (["irregular_calibration", "--quick", "--heights", "0.5,3"], "flume.waves.height"),
+    (["irregular_calibration", "--quick", "--heights", "1.0000001,1.0000002"], "two heights name the same folder"),
+    (["/dev/null/none.toml"], "none.toml"),
 ])
 def test_calibrate_refuses_what_it_cannot_calibrate_before_running(argv, message, tmp_path, capsys):
     """`tisim calibrate` (the drive calibrated in the empty flume) refuses a regular wave, a case
@@ -162,3 +165,19 @@ def test_calibrate_at_several_heights_prints_a_table_a_stepped_case_takes(tmp_pa
     w = load_case("revetment_stepwise", quick=True, overrides={"flume": {"waves": waves}}).options.flume.waves
     assert w.drive_heights == (1.5, 3.0)
     assert w.drive_gains[1] == pytest.approx(tuple(d["3"]["drive_gain"]), abs=5e-4)
+
+
+@pytest.mark.parametrize("flume, message", [
+    ({"probe_every": 0.0}, "flume.probe_every = 0 in irregular_calibration (a sample every step)"),
+    ({"probe_every": 0.07}, "flume.probe_every = 0.07 s does not divide flume.waves.repeat = 200 s"),
+])
+def test_calibrate_needs_uniform_records_of_whole_repeat_periods(flume, message):
+    """The spectra need uniform gauge records, and a periodic sea's window one repeat period of
+    whole samples: tisim.flume.calibration.plan refuses the rest, naming flume.probe_every."""
+    from tisim.case import load_case
+    from tisim.errors import InputError
+    from tisim.flume import calibration
+
+    case = load_case("irregular_calibration", quick=True, overrides={"flume": flume})
+    with pytest.raises(InputError, match=re.escape(message)):
+        calibration.plan(case)

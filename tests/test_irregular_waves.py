@@ -257,8 +257,9 @@ def test_drive_gain_recovers_a_known_loss_and_iterates():
     edges = np.array([0.07, 0.12, 0.17, 0.22, 0.275])
     loss = np.array([0.99, 0.96, 0.90, 0.80])            # amplitude kept in each bin
     kept = np.ones_like(f)
-    for j in range(4):
-        kept[(f >= edges[j]) & (f < edges[j + 1])] = loss[j]
+    for j in range(4):   # a frequency on an edge belongs to the bin above it, the band's top to the last bin
+        top = (f <= edges[j + 1] + 1e-9) if j == 3 else (f < edges[j + 1] - 1e-9)
+        kept[(f >= edges[j] - 1e-9) & top] = loss[j]
     gauges = [target * kept ** 2 * s for s in (0.97, 1.0, 1.03)]   # pooled: the gauges' spread cancels
     centres, gain = drive_gain(f, gauges, [target * s for s in (0.97, 1.0, 1.03)], edges)
     np.testing.assert_allclose(centres, 0.5 * (edges[:-1] + edges[1:]))
@@ -339,7 +340,8 @@ def test_a_drive_table_gives_each_step_of_a_stepped_sea_its_heights_gain():
     made, plain = one.make(DEPTH, 9.81, drive=True), one.make(DEPTH, 9.81)
     np.testing.assert_allclose(made.a / plain.a, np.interp(plain.f, f_pts, [1.1, 1.5]), rtol=1e-12,
                                err_msg="Hs = 3 m takes the 3 m row")
-    assert one.drive_row(2.0) == (tuple(f_pts), (1.05, 1.3)), "half-way between the rows"
+    fr, row = one.drive_row(2.0)
+    assert fr == tuple(f_pts) and row == pytest.approx((1.05, 1.3), rel=1e-12), "half-way between the rows"
 
 
 @pytest.mark.parametrize("waves, message", [

@@ -164,7 +164,7 @@ def _quick_sea_states(tmp_path, name, waves):
     with open_results(tmp_path / name / "result.h5") as r:
         for g in ("1Lp", "2Lp", "3Lp"):
             d = r.series(f"flume/probes/{g}")
-            x = float(r.attrs(f"flume/probes/{g}")["x"])
+            x = float(r.attrs(f"flume/probes/{g}")["x"]) - o.x[0]   # the sea's x is from the maker
             out[g] = (sea_state(d["time"], d["eta"], t0, t1, band=band, segments=4),
                       sea_state(d["time"], sea.eta(x, d["time"]), t0, t1, band=band, segments=4))
     return out, band

@@ -142,11 +142,17 @@ def cmd_calibrate(args) -> int:
         _check_quick(case, args)
         runs.append((h, case, calibration.plan(case, gauges, args.start, args.bin)))
     label = calibration.case_label(runs[0][1])
+    names = [None if h is None else f"hs_{h:g}" for h, _, _ in runs]
+    if len(set(names)) != len(names):
+        raise InputError(f"--heights {args.heights}: two heights name the same folder ({', '.join(names)}); give "
+                         "heights that differ in their first 6 digits")
     out = claim_output_folder(args.out or f"runs/calibrate_{label}", overwrite=args.overwrite)
+    folders = [out if n is None else out / n for n in names]
+    for folder in folders:   # every folder checked before the first run
+        claim_output_folder(folder, overwrite=args.overwrite)
     info = _init(args)
     results = []
-    for h, case, p in runs:
-        folder = out if h is None else out / f"hs_{h:g}"
+    for (h, case, p), folder in zip(runs, folders):
         sim = Simulation(Scene(case).build(), folder, overwrite=args.overwrite)
         sim.log(f"calibrating the drive of {label} ({'quick' if args.quick else 'full'}"
                 f"{'' if h is None else f', Hs = {h:g} m'}) on {info.arch}: gauges {', '.join(p['gauges'])}, window "
@@ -154,7 +160,7 @@ def cmd_calibrate(args) -> int:
         summary = sim.run()
         if summary.status != "finished":
             print(f"tisim: {summary.message}: no calibration from an unfinished run", file=sys.stderr)
-            return EXIT_RUN_STOPPED
+            return 128 + (summary.signal or 2) if summary.status == "interrupted" else EXIT_RUN_STOPPED
         result = calibration.analyse(summary.result, case, p)
         calibration.write(result, folder)
         results.append(result)
@@ -164,11 +170,12 @@ def cmd_calibrate(args) -> int:
     print(("the drive these runs call for (times their own gain); " if results[0]["previous"] else
            "the drive these runs call for; ") + "put into [flume.waves] of the case with the structure:")
     print(calibration.case_lines(results[0]) if heights is None else calibration.case_lines(results[0], heights, results))
-    bad = [v for r in results for v in r["drive_gain"] if not 0.5 <= v <= 2.0]
-    if bad:
-        print(f"tisim: warning: gains {bad} lie outside 0.5-2, which a case refuses: the grid does not carry this sea "
-              "(refine it)", file=sys.stderr)
     print(f"written: {out}/{'' if heights is None else 'hs_*/'}calibration.json")
+    bad = [round(v, 3) for r in results for v in r["drive_gain"] if not 0.5 <= v <= 2.0]
+    if bad:
+        print(f"tisim: gains {bad} lie outside 0.5-2, which a case refuses: the grid does not carry this sea "
+              "(refine it)", file=sys.stderr)
+        return EXIT_RUN_STOPPED
     return 0
 
 
@@ -295,13 +302,13 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--quick", action="store_true", help="apply the case's [quick] overrides (a short run)")
     r.add_argument("--restart", metavar="CHECKPOINT", help="continue from a checkpoint.h5")
     r.add_argument("--overwrite", action="store_true", help="replace the result already in --out")
-    for q in (r,):
+    k = sub.add_parser("calibrate", help="calibrate an irregular sea's drive in the empty flume (the laboratory's "
+                       "wave calibration): run the case, print flume.waves.drive_f and drive_gain")
+    for q in (r, k):
         q.add_argument("--arch", default=argparse.SUPPRESS, choices=("cpu", "gpu", "cuda", "vulkan"))
         q.add_argument("--precision", default=argparse.SUPPRESS, choices=("64", "32"))
         q.add_argument("--threads", type=_positive_int, default=argparse.SUPPRESS, help="CPU threads")
     r.set_defaults(func=cmd_run)
-    k = sub.add_parser("calibrate", help="calibrate an irregular sea's drive in the empty flume (the laboratory's "
-                       "wave calibration): run the case, print flume.waves.drive_f and drive_gain")
     k.add_argument("case", help="a flume-only case with an irregular sea and its gauges (no structure)")
     k.add_argument("--gauges", default="", help="probe names to pool, comma-separated (default: every probe)")
     k.add_argument("--start", type=float, default=None, help="analysis start [s] (default: the ramp and the slowest "

@@ -203,8 +203,11 @@ def drive_gain(f, spectra, targets, edges, previous=None):
     if S.shape != f.shape or St.shape != f.shape:
         raise ValueError(f"drive_gain: spectra of shape {S.shape} and targets {St.shape} on {f.shape} frequencies")
     centres, gains = [], []
-    for lo, hi in zip(edges[:-1], edges[1:]):
-        sel = (f >= lo) & (f < hi)
+    # a harmonic on an edge goes to the bin above it, the band's top one into the last bin (no
+    # round-off decides: the tolerance band_moments uses)
+    eps = 1e-6 * (f[1] - f[0]) if len(f) > 1 else 0.0
+    for j, (lo, hi) in enumerate(zip(edges[:-1], edges[1:])):
+        sel = (f >= lo - eps) & ((f <= hi + eps) if j == len(edges) - 2 else (f < hi - eps))
         if not sel.any() or S[sel].sum() <= 0.0:
             raise ValueError(f"drive_gain: no measured energy in the bin {lo:g}-{hi:g} Hz; widen it")
         centres.append(0.5 * (lo + hi))

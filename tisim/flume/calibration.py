@@ -66,6 +66,12 @@ def plan(case, gauges=None, start=None, bin_width: float = BIN_WIDTH) -> dict:
         raise InputError(f"calibrate: --gauges {','.join(unknown)}: not among the case's probes ({', '.join(names)})")
     if not bin_width > 0.0:
         raise InputError(f"calibrate: --bin {bin_width!r}: must be a positive width in Hz")
+    if f.probe_every <= 0.0:
+        raise InputError(f"calibrate: flume.probe_every = {f.probe_every:g} in {name} (a sample every step); the "
+                         "spectra need uniform gauge records: give a sampling interval, e.g. 0.1 s")
+    if w.repeat > 0.0 and abs(w.repeat / f.probe_every - round(w.repeat / f.probe_every)) > 1e-6:
+        raise InputError(f"calibrate: flume.probe_every = {f.probe_every:g} s does not divide flume.waves.repeat = "
+                         f"{w.repeat:g} s; the window must hold one repeat period of whole samples")
     depth = f.wave_depth()
     sea = w.make(depth, f.gravity)
     lo, hi = sea.f_range

@@ -15,7 +15,7 @@ import h5py
 
 from ..errors import InputError
 
-OWN_FILES = ("result.h5", "checkpoint.h5", "checkpoint.h5.tmp", "animation.gif", "animation.mp4", "profiles.png",
+OWN_FILES = ("result.h5", "calibration.json", "checkpoint.h5", "checkpoint.h5.tmp", "animation.gif", "animation.mp4", "profiles.png",
              "x_e.png", "evolution.gif", "porosity.png", "gauges.png")
 OWN_GLOBS = ("checkpoint_stage*.h5", "fig5_stage*.png", "frames/frame_*.png")
 
