@@ -212,7 +212,6 @@ class IrregularWave:
         out = IrregularWave.__new__(IrregularWave)
         out.__dict__.update(self.__dict__)
         out.a = self.a * np.interp(self.f, f, gain)
-        out.drive_gain = (f.copy(), gain.copy())
         return out
 
     @property
@@ -332,8 +331,7 @@ class SteppedSea:
             w.a = self.wave.a * c
             w.hs = w.height = self.wave.hs * c
             if self.drive is not None:   # the drive's gain at this height (a maker: the loss grows with it)
-                fg, gain = self.drive(w.hs)
-                w.a = w.a * np.interp(self.wave.f, fg, gain)
+                w = w.with_drive_gain(*self.drive(w.hs))
             if len(self._scaled_cache) > 64:
                 self._scaled_cache.clear()
             self._scaled_cache[c] = w

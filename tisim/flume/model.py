@@ -694,8 +694,8 @@ class FlumeModel:
         """Start from the wave maker's incident wave instead of still water (issue 13).
 
         At t = 0 the flume holds the wave the maker's theory gives at the phase it starts with
-        (the maker's own sea: with ``waves.drive_gain`` the driven one, as the boundary makes it)
-        (eta, u, w of ``waves`` at x - x0, the maker's phase offset), from the maker up to
+        (eta, u, w of the maker's own wave at x - x0, the maker's phase offset: with
+        ``waves.drive_gain`` the driven sea, as the boundary makes it), from the maker up to
         ``x_end`` [m] (default and at most: the first column where the still water meets an
         obstacle or a porous zone, e.g. the foot of a slope: the theory is that of the maker's
         depth), faded out over the last wavelength before it by a cosine taper; the maker's ramp

@@ -205,11 +205,11 @@ class WaveMakerOptions:
             sea = IrregularWave(self.spectrum, self.height, self.period, depth, self.gamma, self.components, self.seed,
                                 self.f_range if self.f_range[1] > 0.0 else None, g,
                                 self.repeat if self.repeat > 0.0 else None)
+            corrected = drive and bool(self.drive_gain or self.drive_gains)
             if self.steps:
                 return SteppedSea(sea, self.steps, self.step_start, self.step_duration,
-                                  drive=self.drive_row if drive and self.drive_row(self.height) else None)
-            row = self.drive_row(self.height) if drive else None
-            return sea.with_drive_gain(*row) if row else sea
+                                  drive=self.drive_row if corrected else None)
+            return sea.with_drive_gain(*self.drive_row(self.height)) if corrected else sea
         return make_wave(self.theory, self.height, self.period, depth, g, self.definition, self.stream_order)
 
 
