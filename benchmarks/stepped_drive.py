@@ -9,6 +9,11 @@ gauge.  The drive table (one row per height) comes from `tisim calibrate irregul
 --quick --heights 1.5,3`, run here first.
 
     python benchmarks/stepped_drive.py      (results/stepped_drive_quick.json)
+    python benchmarks/stepped_drive.py --stepwise   (results/stepped_drive_quick_stepwise.json)
+
+``--stepwise``: revetment_stepwise's five heights (Hs 1.0, 1.5, 2.0, 2.5, 3.0 m, 300 s each) with
+the drive table packaged in that case's [quick] section, not a new calibration: is the table the
+case ships right for a stepped sea (each step after the ones before it), not only from rest?
 """
 from __future__ import annotations
 
@@ -23,19 +28,25 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 HEIGHTS = (1.5, 3.0)
-WINDOWS = ((80.0, 280.0), (380.0, 580.0))
-STEPS = {"steps": list(HEIGHTS), "step_start": 0.0, "step_duration": 300.0}
+STEPWISE_HEIGHTS = (1.0, 1.5, 2.0, 2.5, 3.0)
+STEP = 300.0   # s a step: the slowest component's travel to 3 Lp (80 s), then one repeat period (200 s)
 
 
-def run(waves: dict, out: Path) -> dict:
+def windows(heights) -> tuple:
+    return tuple((80.0 + STEP * k, 280.0 + STEP * k) for k in range(len(heights)))
+
+
+def run(waves: dict, out: Path, heights=HEIGHTS) -> dict:
     from tisim.case import load_case
     from tisim.diagnostics.spectral import band_moments, periodogram
     from tisim.io.results import open_results
     from tisim.scene import Scene
     from tisim.simulation import Simulation
 
+    steps = {"steps": list(heights), "step_start": 0.0, "step_duration": STEP}
+    wins = windows(heights)
     case = load_case("irregular_calibration", quick=True,
-                     overrides={"flume": {"waves": {**STEPS, **waves}}, "run": {"end_time": WINDOWS[-1][1]}})
+                     overrides={"flume": {"waves": {**steps, **waves}}, "run": {"end_time": wins[-1][1]}})
     o = case.options.flume
     target = o.waves.make(o.wave_depth(), o.gravity)
     band = target.f_range
@@ -47,11 +58,11 @@ def run(waves: dict, out: Path) -> dict:
             d = r.series(f"flume/probes/{g}")
             t, eta = np.asarray(d["time"]), np.asarray(d["eta"])
             x = float(r.attrs(f"flume/probes/{g}")["x"])
-            for k, (a, b) in enumerate(WINDOWS):
+            for k, (a, b) in enumerate(wins):
                 sel = (t >= a - 1e-9) & (t < b - 0.5 * o.probe_every + 1e-9)
                 want = np.array([target.eta(x, ti) for ti in t[sel]])
                 h = [4.0 * np.sqrt(band_moments(*periodogram(t[sel], e), band)[0]) for e in (eta[sel], want)]
-                rows[f"{g} step {k} (Hs {HEIGHTS[k]:g} m)"] = dict(Hm0=h[0], Hm0_target=h[1], error=h[0] / h[1] - 1)
+                rows[f"{g} step {k} (Hs {heights[k]:g} m)"] = dict(Hm0=h[0], Hm0_target=h[1], error=h[0] / h[1] - 1)
     return dict(rows=rows, wall_s=time.perf_counter() - t0)
 
 
@@ -64,6 +75,20 @@ def main():
 
     tisim.init()
     tmp = Path(tempfile.mkdtemp(prefix="stepped_drive_"))
+    if "--stepwise" in sys.argv[1:]:
+        from tisim.case import load_case
+
+        w = load_case("revetment_stepwise", quick=True).options.flume.waves
+        table = dict(drive_f=list(w.drive_f), drive_heights=list(w.drive_heights),
+                     drive_gains=[list(r) for r in w.drive_gains])
+        out = dict(table=table, heights=list(STEPWISE_HEIGHTS), date=time.strftime("%Y-%m-%d"))
+        for name, waves in (("uncorrected", {}), ("the case's drive table", table)):
+            out[name] = run(waves, tmp / name.replace(" ", "_").replace("'", ""), STEPWISE_HEIGHTS)
+            for k, v in out[name]["rows"].items():
+                print(f"{name:22s} {k}: Hm0 {v['Hm0']:.3f} m against {v['Hm0_target']:.3f} m ({v['error']:+.1%})",
+                      flush=True)
+        (HERE / "results" / "stepped_drive_quick_stepwise.json").write_text(json.dumps(out, indent=1))
+        return
     cal = subprocess.run([sys.executable, "-m", "tisim.cli", "calibrate", "irregular_calibration", "--quick", "--heights",
                           ",".join(f"{h:g}" for h in HEIGHTS), "--out", str(tmp / "cal")], capture_output=True, text=True,
                          check=True)

@@ -140,6 +140,25 @@ def test_the_concurrent_result_has_the_staggered_layout(run):
         assert (run["out"] / name).stat().st_size > 5000, name
 
 
+def test_a_steps_waves_at_the_structure_are_read_after_their_travel_from_the_maker(run):
+    """The incident Hm0 of a step is read once the step's own waves reach the separation gauges:
+    after the passage (one Tp) and their travel from the maker at the peak's group velocity
+    (c_g = 6.10 m/s at Tp = 7 s in 22.1 m; the gauges 305-315 m from the maker: 50.8 s).  Before
+    2026-12-21 the window began at the passage, so a quarter to a third of a 20-period step's
+    record held the last, lower height's waves.  Its reference, the target sea's Hm0 over the
+    same window at the gauges, holds Hs within 3 % over a long record (200 components)."""
+    c = run["coupler"]
+    travel = c._travel_to_gauges()
+    assert travel == pytest.approx(310.2 / 6.10, rel=0.01), f"travel {travel:.1f} s to the gauges"
+    with __import__("h5py").File(run["out"] / "result.h5", "r") as f:
+        st = f["stages/1/sea_steps"]
+        t_end, start = st["flume_time"][...], st["window_start"][...]
+        assert start[1] == pytest.approx(t_end[1] - c.period + c.period + travel, abs=1e-6), "one period, its passage (one Tp), the travel"
+        assert np.isnan(st["hm0_target"][1]) and np.isnan(st["hm0_incident"][1]), "no record of the step's own waves yet"
+    hm0 = c.target_at_gauges(0.0, 1400.0, 2.0)
+    assert hm0 == pytest.approx(2.0, rel=0.03), f"the target sea's Hm0 over 200 Tp: {hm0:.3f} m against Hs = 2 m"
+
+
 def test_a_restart_from_the_end_of_the_spin_up_gives_the_same_stones(run, tmp_path):
     """The coupled period run again from ``checkpoint_spun_up.h5`` (the flume's water, porosity
     and clock, the stones and their contacts) reproduces the uninterrupted run bit for bit."""

@@ -196,6 +196,34 @@ def test_a_drive_calibrated_in_the_empty_flume_makes_another_seeds_sea(tmp_path,
         assert abs(err) < abs(r), f"the correction must bring {g} nearer the target (uncorrected seed 1: {r:+.1%})"
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("height", [1.0, 3.0])
+def test_the_stepwise_cases_drive_table_makes_its_sea_in_the_empty_quick_flume(tmp_path, height, record_property):
+    """revetment_stepwise's quick drive table (drive_heights / drive_gains, from `tisim calibrate
+    irregular_calibration --quick --heights 1,1.5,2,2.5,3` with seed 1) drives the empty quick
+    flume with a sea of another seed (2: other phases) at the first and the last step's Hs: Hm0
+    over the band at 3, 3.125 and 3.25 Lp (the gauges it was fitted to, before the seabed slope)
+    must be within 5 % of the target sea's there.  Uncorrected that flume loses 3.7-4.2 % at
+    Hs = 1 m and 9.3-9.5 % at 3 m.  A table gone stale (a flume scheme changed) fails here:
+    rerun the calibration and paste its lines into the case."""
+    from tisim.flume import calibration
+    from tisim.scene import Scene
+    from tisim.simulation import Simulation
+
+    table = load_case("revetment_stepwise", quick=True).options.flume.waves
+    waves = {"height": height, "seed": 2, "drive_f": list(table.drive_f), "drive_heights": list(table.drive_heights),
+             "drive_gains": [list(r) for r in table.drive_gains]}
+    case = load_case("irregular_calibration", quick=True, overrides={"flume": {"waves": waves}})
+    p = calibration.plan(case, ["3Lp", "3Lp+0.125Lp", "3Lp+0.25Lp"])
+    summary = Simulation(Scene(case).build(), tmp_path / "run", log=lambda m: None).run()
+    result = calibration.analyse(summary.result, case, p)
+    for g, r in result["gauges"].items():
+        err = r["Hm0"] / r["Hm0_target"] - 1
+        record_property(f"Hs {height:g} m: Hm0 at {g} / target", f"{r['Hm0']:.3f} / {r['Hm0_target']:.3f} ({err:+.1%})")
+        assert abs(err) < 0.05, (f"Hs {height:g} m, seed 2, the case's drive table: Hm0 at {g} {r['Hm0']:.3f} m against "
+                                 f"the target sea's {r['Hm0_target']:.3f} m ({err:+.1%}); the table is stale?")
+
+
 def test_probe_names_that_would_nest_groups_in_the_results_are_refused():
     from tisim.options import CaseError
 

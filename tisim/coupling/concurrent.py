@@ -380,6 +380,31 @@ class ConcurrentCoupler(StaggeredCoupler):
         return dict(hm0_front=4.0 * float(e[3].std()), hm0_incident=float(sep["Hm0_incident"]),
                     hm0_reflected=float(sep["Hm0_reflected"]), kr=float(sep["Kr"]))
 
+    def _travel_to_gauges(self) -> float:
+        """Seconds [s] the sea takes from the maker to the separation gauges: their mean distance
+        over the peak's (Tp's) linear group velocity in the maker's depth."""
+        from ..flume.waves import group_velocity
+
+        o = self.o.flume
+        x = float(np.mean(SEPARATION_GAUGES)) + self.c.x_toe - o.x[0]
+        return x / group_velocity(1.0 / o.waves.period, o.wave_depth(), o.gravity)
+
+    def target_at_gauges(self, t0: float, t1: float, hs: float) -> float:
+        """Hm0 [m] over the sea's band of the target sea (linear, uncorrected, in the maker's depth:
+        no shoaling) at height ``hs`` at the three separation gauges' x between t0 and t1, the
+        mean of the three: the reference for the incident Hm0 there over the same record (a
+        record of ~20 waves holds its own sea's Hs only within ~10 %)."""
+        from ..diagnostics.spectral import band_moments, periodogram
+
+        o = self.o.flume
+        if t1 - t0 < 2.0 * self.period:
+            return float("nan")
+        wave = o.waves.make(o.wave_depth(), o.gravity).wave     # drive=False: the target
+        t = np.arange(t0, t1, self.period / 50.0)
+        xs = np.asarray(SEPARATION_GAUGES) + self.c.x_toe - o.x[0]
+        m0 = [band_moments(*periodogram(t, wave.eta(x, t) * hs / wave.hs), wave.f_range)[0] for x in xs]
+        return 4.0 * math.sqrt(float(np.mean(m0)))
+
     def _bed_z(self, x_flume: float) -> float:
         """z [m] of the flume's bed (its lowest wet face) at flume x."""
         g = self.flume.grid
@@ -400,20 +425,25 @@ class ConcurrentCoupler(StaggeredCoupler):
         dn50 = SPHERE_DN_OVER_D * self.D
         tm = self.sea.tm02
         t1 = self.flume.time
-        # the step's waves at the structure, after its passage from the last height (one Tp)
-        waves_in = self.sea_at_structure(t1 - periods * self.period + (self.sea.transition if k > 1 else 0.0), t1)
+        # the step's own waves at the structure: after its passage from the last height (one Tp) at
+        # the maker and the travel from there to the gauges (before that they hold the last height's)
+        t0 = t1 - periods * self.period + (self.sea.transition + self._travel_to_gauges() if k > 1 else 0.0)
+        waves_in = self.sea_at_structure(t0, t1)
         step = dict(hs=row["hs"], x_e=row["x_e"], eroded=row["eroded"], deposited=row["deposited"], moved=row["moved"],
                     damage=row["eroded"] / dn50 ** 2, periods=periods, flume_time=t1, tm02=tm,
-                    waves=periods * self.period / tm, dn50=dn50, **waves_in)
+                    waves=periods * self.period / tm, dn50=dn50, window_start=t0, **waves_in,
+                    hm0_target=self.target_at_gauges(t0, t1, row["hs"]))
         self.sea_steps.append(dict(step=k, **step))
         self.log(f"sea step {k} (Hs = {row['hs']:g} m, {periods} periods) done: x_e/D = {row['x_e'] / self.D:+.2f}, "
                  f"eroded {row['eroded']:.2f} m2 (S = {step['damage']:.1f}), deposited {row['deposited']:.2f} m2; at "
-                 f"the structure Hm0 incident {step['hm0_incident']:.2f} m (Kr {step['kr']:.2f}), total at x = "
-                 f"{FRONT_GAUGE:g} m {step['hm0_front']:.2f} m")
+                 f"the structure over {t0:.0f}-{t1:.0f} s Hm0 incident {step['hm0_incident']:.2f} m against the target "
+                 f"sea's {step['hm0_target']:.2f} m there (Kr {step['kr']:.2f}), total at x = {FRONT_GAUGE:g} m "
+                 f"{step['hm0_front']:.2f} m")
         if self.writer is not None:
             self.writer.append("stages/1/sea_steps", float(k), units=dict(hs="m", x_e="m", eroded="m^2/m", deposited="m^2/m",
                                moved="1", damage="1", periods="1", flume_time="s", profile="m", tm02="s", waves="1",
-                               dn50="m", hm0_front="m", hm0_incident="m", hm0_reflected="m", kr="1"),
+                               dn50="m", window_start="s", hm0_front="m", hm0_incident="m", hm0_reflected="m", kr="1",
+                               hm0_target="m"),
                                dims=dict(profile=("section_x",)), time_units="1", time_long_name="step of the sea",
                                profile=prof, **{n: np.asarray(v) for n, v in step.items()})
 

@@ -18,17 +18,9 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
+from .waves import group_velocity
 
 BIN_WIDTH = 0.025  # [Hz] default width of the correction's bins (9-12 harmonics of a 600 s sea)
-
-
-def _group_velocity(f: float, depth: float, g: float) -> float:
-    from .waves import linear_wavenumber
-
-    k = linear_wavenumber(1.0 / f, depth, g)
-    kh = k * depth
-    c = 2.0 * math.pi * f / k
-    return 0.5 * c * (1.0 + (2.0 * kh / math.sinh(2.0 * kh) if kh < 20.0 else 0.0))
 
 
 def case_label(case) -> str:
@@ -77,7 +69,7 @@ def plan(case, gauges=None, start=None, bin_width: float = BIN_WIDTH) -> dict:
     lo, hi = sea.f_range
     xs = {p.name: p.x for p in f.probes}
     x_far = max(xs[g] for g in chosen) - f.x[0]
-    t0 = (w.ramp_periods * w.period + x_far / _group_velocity(hi, depth, f.gravity)) if start is None else float(start)
+    t0 = (w.ramp_periods * w.period + x_far / group_velocity(hi, depth, f.gravity)) if start is None else float(start)
     t0 = math.ceil(t0 / f.probe_every - 1e-9) * f.probe_every   # on the gauges' samples: a repeat period is then whole
     end = o.run.end_time
     t1 = t0 + w.repeat - 0.5 * f.probe_every if w.repeat > 0.0 else end

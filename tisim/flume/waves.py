@@ -36,6 +36,14 @@ def linear_wavenumber(period: float, depth: float, g: float = 9.81) -> float:
     return k
 
 
+def group_velocity(f: float, depth: float, g: float = 9.81) -> float:
+    """Linear group velocity c_g = c (1 + 2kh / sinh 2kh) / 2 [m/s] at frequency f [Hz] in depth [m]."""
+    k = linear_wavenumber(1.0 / f, depth, g)
+    kh = k * depth
+    c = 2.0 * math.pi * f / k
+    return 0.5 * c * (1.0 + (2.0 * kh / math.sinh(2.0 * kh) if kh < 20.0 else 0.0))
+
+
 def _coefficients(kd: float) -> dict:
     """Fenton (1985) Table 1 (as written out in cadmas.md section 8.2)."""
     kd = min(kd, 50.0 * math.pi)
