@@ -393,7 +393,7 @@ class ConcurrentCoupler(StaggeredCoupler):
         """Hm0 [m] over the sea's band of the target sea (linear, uncorrected, in the maker's depth:
         no shoaling) at height ``hs`` at the three separation gauges' x between t0 and t1, the
         mean of the three: the reference for the incident Hm0 there over the same record (a
-        record of ~20 waves holds its own sea's Hs only within ~10 %)."""
+        record of ~15 waves holds its own sea's Hs only within ~15 %: +18 % measured)."""
         from ..diagnostics.spectral import band_moments, periodogram
 
         o = self.o.flume
