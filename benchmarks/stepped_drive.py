@@ -75,30 +75,25 @@ def main():
 
     tisim.init()
     tmp = Path(tempfile.mkdtemp(prefix="stepped_drive_"))
-    if "--stepwise" in sys.argv[1:]:
+    if "--stepwise" in sys.argv[1:]:   # the table the case ships
         from tisim.case import load_case
 
         w = load_case("revetment_stepwise", quick=True).options.flume.waves
+        heights, label, path = STEPWISE_HEIGHTS, "the case's drive table", "stepped_drive_quick_stepwise.json"
         table = dict(drive_f=list(w.drive_f), drive_heights=list(w.drive_heights),
                      drive_gains=[list(r) for r in w.drive_gains])
-        out = dict(table=table, heights=list(STEPWISE_HEIGHTS), date=time.strftime("%Y-%m-%d"))
-        for name, waves in (("uncorrected", {}), ("the case's drive table", table)):
-            out[name] = run(waves, tmp / name.replace(" ", "_").replace("'", ""), STEPWISE_HEIGHTS)
-            for k, v in out[name]["rows"].items():
-                print(f"{name:22s} {k}: Hm0 {v['Hm0']:.3f} m against {v['Hm0_target']:.3f} m ({v['error']:+.1%})",
-                      flush=True)
-        (HERE / "results" / "stepped_drive_quick_stepwise.json").write_text(json.dumps(out, indent=1))
-        return
-    cal = subprocess.run([sys.executable, "-m", "tisim.cli", "calibrate", "irregular_calibration", "--quick", "--heights",
-                          ",".join(f"{h:g}" for h in HEIGHTS), "--out", str(tmp / "cal")], capture_output=True, text=True,
-                         check=True)
-    table = tomllib.loads("\n".join(ln for ln in cal.stdout.splitlines() if ln.startswith("drive_")))
-    out = dict(table=table, date=time.strftime("%Y-%m-%d"))
-    for name, waves in (("uncorrected", {}), ("drive table", table)):
-        out[name] = run(waves, tmp / name.replace(" ", "_"))
+    else:                              # a new calibration at the two heights
+        heights, label, path = HEIGHTS, "drive table", "stepped_drive_quick.json"
+        cal = subprocess.run([sys.executable, "-m", "tisim.cli", "calibrate", "irregular_calibration", "--quick",
+                              "--heights", ",".join(f"{h:g}" for h in HEIGHTS), "--out", str(tmp / "cal")],
+                             capture_output=True, text=True, check=True)
+        table = tomllib.loads("\n".join(ln for ln in cal.stdout.splitlines() if ln.startswith("drive_")))
+    out = dict(table=table, heights=list(heights), date=time.strftime("%Y-%m-%d"))
+    for name, waves in (("uncorrected", {}), (label, table)):
+        out[name] = run(waves, tmp / name.replace(" ", "_").replace("'", ""), heights)
         for k, v in out[name]["rows"].items():
-            print(f"{name:12s} {k}: Hm0 {v['Hm0']:.3f} m against {v['Hm0_target']:.3f} m ({v['error']:+.1%})", flush=True)
-    (HERE / "results" / "stepped_drive_quick.json").write_text(json.dumps(out, indent=1))
+            print(f"{name:22s} {k}: Hm0 {v['Hm0']:.3f} m against {v['Hm0_target']:.3f} m ({v['error']:+.1%})", flush=True)
+    (HERE / "results" / path).write_text(json.dumps(out, indent=1))
 
 
 if __name__ == "__main__":

@@ -36,23 +36,19 @@ def main(argv=None):
     a = ap.parse_args(argv)
     sys.path.insert(0, str(ROOT))
     from tisim.case import load_case
-    from tisim.coupling.concurrent import SEPARATION_GAUGES
-    from tisim.diagnostics.spectral import band_moments, periodogram
-    from tisim.flume.waves import group_velocity
+    from tisim.coupling.concurrent import SEPARATION_GAUGES, target_at_gauges, travel_to_gauges
 
     case = load_case("revetment_stepwise", quick=a.quick)
     o, c = case.options.flume, case.options.coupling
     sea = o.waves.make(o.wave_depth(), o.gravity)   # the target stepped sea (no drive)
-    wave, period = sea.wave, o.waves.period
+    period = o.waves.period
     x = np.asarray(SEPARATION_GAUGES) + c.x_toe - o.x[0]   # from the maker
-    travel = float(np.mean(x)) / group_velocity(1.0 / period, o.wave_depth(), o.gravity)
+    travel = travel_to_gauges(o, c.x_toe)
 
     def hm0(t0, t1):
         """The target's Hm0 at the gauges over t0-t1, each sample at the height its waves left the maker with."""
-        t = np.arange(t0, t1, period / 50.0)
-        scale = np.array([sea.factor(max(ti - travel, 0.0)) for ti in t])
-        m0 = [band_moments(*periodogram(t, wave.eta(xi, t) * scale), wave.f_range)[0] for xi in x]
-        return 4.0 * float(np.sqrt(np.mean(m0)))
+        return target_at_gauges(o, c.x_toe, t0, t1,
+                                lambda t: [sea.factor(max(ti - travel, 0.0)) * sea.wave.hs for ti in t])
 
     rows = []
     with h5py.File(a.result, "r") as f:
@@ -64,7 +60,7 @@ def main(argv=None):
             row = dict(hs=hs, incident_run=float(st["hm0_incident"][k]),
                        run_window_start=float(st["window_start"][k]) if "window_start" in st else t_pass,
                        window_passage=[t_pass, t1], target_passage=hm0(t_pass, t1),
-                       window_own=[t_own, t1], target_own=hm0(t_own, t1) if t1 - t_own >= 2.0 * period else float("nan"))
+                       window_own=[t_own, t1], target_own=hm0(t_own, t1))
             rows.append(row)
             print(f"step {k + 1} Hs {hs:g} m: the run's incident Hm0 {row['incident_run']:.2f} m (from "
                   f"{row['run_window_start']:.0f} s); the target's over {t_pass:.0f}-{t1:.0f} s (from the passage) "

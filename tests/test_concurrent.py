@@ -147,15 +147,17 @@ def test_a_steps_waves_at_the_structure_are_read_after_their_travel_from_the_mak
     2026-12-21 the window began at the passage, so a quarter to a third of a 20-period step's
     record held the last, lower height's waves.  Its reference, the target sea's Hm0 over the
     same window at the gauges, holds Hs within 3 % over a long record (200 components)."""
+    from tisim.coupling.concurrent import target_at_gauges, travel_to_gauges
+
     c = run["coupler"]
-    travel = c._travel_to_gauges()
+    travel = travel_to_gauges(c.o.flume, c.c.x_toe)
     assert travel == pytest.approx(310.2 / 6.10, rel=0.01), f"travel {travel:.1f} s to the gauges"
     with __import__("h5py").File(run["out"] / "result.h5", "r") as f:
         st = f["stages/1/sea_steps"]
         t_end, start = st["flume_time"][...], st["window_start"][...]
         assert start[1] == pytest.approx(t_end[1] - c.period + c.period + travel, abs=1e-6), "one period, its passage (one Tp), the travel"
         assert np.isnan(st["hm0_target"][1]) and np.isnan(st["hm0_incident"][1]), "no record of the step's own waves yet"
-    hm0 = c.target_at_gauges(0.0, 1400.0, 2.0)
+    hm0 = target_at_gauges(c.o.flume, c.c.x_toe, 0.0, 1400.0, lambda t: 2.0)
     assert hm0 == pytest.approx(2.0, rel=0.03), f"the target sea's Hm0 over 200 Tp: {hm0:.3f} m against Hs = 2 m"
 
 

@@ -57,6 +57,36 @@ SEPARATION_GAUGES = (-25.0, -20.0, -15.0)
 FRONT_GAUGE = -10.0
 
 
+def travel_to_gauges(flume, x_toe: float) -> float:
+    """Seconds [s] a stepwise sea takes from the maker to the SEPARATION_GAUGES (flume options
+    ``flume``, the structure's toe at flume x ``x_toe``): their mean distance over the peak's (Tp's)
+    linear group velocity in the maker's depth."""
+    from ..flume.waves import group_velocity
+
+    x = float(np.mean(SEPARATION_GAUGES)) + x_toe - flume.x[0]
+    return x / group_velocity(1.0 / flume.waves.period, flume.wave_depth(), flume.gravity)
+
+
+def target_at_gauges(flume, x_toe: float, t0: float, t1: float, height) -> float:
+    """Hm0 [m] over the sea's band of the target sea (linear, uncorrected, in the maker's depth:
+    no shoaling) at the SEPARATION_GAUGES between t0 and t1, the mean of the three, with the
+    significant height ``height(t)`` [m] at the samples t (T/50 apart; a constant for one
+    step's own waves); NaN for a window under two periods.  The reference for the incident Hm0
+    there over the same record: a record of ~15 waves holds its own sea's Hs only within ~15 %
+    (+18 % measured)."""
+    from ..diagnostics.spectral import band_moments, periodogram
+
+    period = flume.waves.period
+    if t1 - t0 < 2.0 * period:
+        return float("nan")
+    wave = flume.waves.make(flume.wave_depth(), flume.gravity).wave     # drive=False: the target
+    t = np.arange(t0, t1, period / 50.0)
+    scale = np.asarray(height(t), float) / wave.hs
+    xs = np.asarray(SEPARATION_GAUGES) + x_toe - flume.x[0]
+    m0 = [band_moments(*periodogram(t, wave.eta(x, t) * scale), wave.f_range)[0] for x in xs]
+    return 4.0 * math.sqrt(float(np.mean(m0)))
+
+
 class ConcurrentCoupler(StaggeredCoupler):
     """The flume and the stones in one loop (see the module docstring); ``case`` has [flume],
     [stones] and [coupling] with ``mode = "concurrent"``."""
@@ -380,31 +410,6 @@ class ConcurrentCoupler(StaggeredCoupler):
         return dict(hm0_front=4.0 * float(e[3].std()), hm0_incident=float(sep["Hm0_incident"]),
                     hm0_reflected=float(sep["Hm0_reflected"]), kr=float(sep["Kr"]))
 
-    def _travel_to_gauges(self) -> float:
-        """Seconds [s] the sea takes from the maker to the separation gauges: their mean distance
-        over the peak's (Tp's) linear group velocity in the maker's depth."""
-        from ..flume.waves import group_velocity
-
-        o = self.o.flume
-        x = float(np.mean(SEPARATION_GAUGES)) + self.c.x_toe - o.x[0]
-        return x / group_velocity(1.0 / o.waves.period, o.wave_depth(), o.gravity)
-
-    def target_at_gauges(self, t0: float, t1: float, hs: float) -> float:
-        """Hm0 [m] over the sea's band of the target sea (linear, uncorrected, in the maker's depth:
-        no shoaling) at height ``hs`` at the three separation gauges' x between t0 and t1, the
-        mean of the three: the reference for the incident Hm0 there over the same record (a
-        record of ~15 waves holds its own sea's Hs only within ~15 %: +18 % measured)."""
-        from ..diagnostics.spectral import band_moments, periodogram
-
-        o = self.o.flume
-        if t1 - t0 < 2.0 * self.period:
-            return float("nan")
-        wave = o.waves.make(o.wave_depth(), o.gravity).wave     # drive=False: the target
-        t = np.arange(t0, t1, self.period / 50.0)
-        xs = np.asarray(SEPARATION_GAUGES) + self.c.x_toe - o.x[0]
-        m0 = [band_moments(*periodogram(t, wave.eta(x, t) * hs / wave.hs), wave.f_range)[0] for x in xs]
-        return 4.0 * math.sqrt(float(np.mean(m0)))
-
     def _bed_z(self, x_flume: float) -> float:
         """z [m] of the flume's bed (its lowest wet face) at flume x."""
         g = self.flume.grid
@@ -427,12 +432,13 @@ class ConcurrentCoupler(StaggeredCoupler):
         t1 = self.flume.time
         # the step's own waves at the structure: after its passage from the last height (one Tp) at
         # the maker and the travel from there to the gauges (before that they hold the last height's)
-        t0 = t1 - periods * self.period + (self.sea.transition + self._travel_to_gauges() if k > 1 else 0.0)
+        travel = travel_to_gauges(self.o.flume, self.c.x_toe) if k > 1 else 0.0
+        t0 = t1 - periods * self.period + (self.sea.transition + travel if k > 1 else 0.0)
         waves_in = self.sea_at_structure(t0, t1)
         step = dict(hs=row["hs"], x_e=row["x_e"], eroded=row["eroded"], deposited=row["deposited"], moved=row["moved"],
                     damage=row["eroded"] / dn50 ** 2, periods=periods, flume_time=t1, tm02=tm,
                     waves=periods * self.period / tm, dn50=dn50, window_start=t0, **waves_in,
-                    hm0_target=self.target_at_gauges(t0, t1, row["hs"]))
+                    hm0_target=target_at_gauges(self.o.flume, self.c.x_toe, t0, t1, lambda t: row["hs"]))
         self.sea_steps.append(dict(step=k, **step))
         self.log(f"sea step {k} (Hs = {row['hs']:g} m, {periods} periods) done: x_e/D = {row['x_e'] / self.D:+.2f}, "
                  f"eroded {row['eroded']:.2f} m2 (S = {step['damage']:.1f}), deposited {row['deposited']:.2f} m2; at "
