@@ -150,7 +150,7 @@ def section(d: dict, quick: bool) -> str:
                 else "what this record of the sea holds there, which differs from Hs by the record's sampling")
     lines += ["", f"Target Hs = {d['hs']:g} m, Tp = {d['tp']:g} s: the worst gauge is {100 * worst:.1f} % off Hs "
                   f"({'within' if worst <= TOLERANCE else 'outside'} the issue's 5 %) and {100 * worst_sea:.1f} % off "
-                  f"the maker's linear sea at the same gauge over the same window (the same phases; {sampling}).  "
+                  f"the target sea (the maker's, its bound terms included at order 2) at the same gauge over the same window (the same phases; {sampling}).  "
                   f"Hm0 is the band's variance in the record (the periodogram's moments).  Hm0 over all f "
                   f"adds the harmonics above the band and the long waves below it.  Reflection at 3Lp "
                   f"(Mansard-Funke over 3Lp, +0.125, +0.25 Lp): K_r = {d['Kr']:.3f}."]

@@ -35,10 +35,12 @@ VARIANTS = {
     "euler_dt_0.05": {"time": {"dt": 0.05}},
     "euler_blend_0.05": {"advection_blend": 0.05},
     "euler_blend_0.02": {"advection_blend": 0.02},
+    "fromm": {"vof_parallel_flux": "fromm"},
+    "ab2_fromm": {"momentum_time": "adams_bashforth", "vof_parallel_flux": "fromm"},
 }
 
 
-def run(period: float, height: float, flume: dict) -> dict:
+def run(period: float, height: float, flume: dict, theory: str = "linear") -> dict:
     import tisim
     from tisim.case import load_case
     from tisim.flume.waves import linear_wavenumber
@@ -47,7 +49,7 @@ def run(period: float, height: float, flume: dict) -> dict:
     from tisim.simulation import Simulation, SimulationError
     import tempfile
 
-    over = {"flume": {"waves": {"theory": "linear", "height": height, "period": period, "ramp_periods": 2.0},
+    over = {"flume": {"waves": {"theory": theory, "height": height, "period": period, "ramp_periods": 2.0},
                       "probes": [{"name": f"x{x}", "x": float(x)} for x in GAUGES], **flume},
             "run": {"end_time": WINDOW[1]}, "output": {"frames_every": 1e3, "state_every": 1e3, "animation": "none"}}
     tisim.init()
@@ -60,6 +62,10 @@ def run(period: float, height: float, flume: dict) -> dict:
         return dict(error=str(exc).splitlines()[0], wall_s=time.perf_counter() - t0)
     wall = time.perf_counter() - t0
     w = 2.0 * np.pi / period
+    # the theory's own first harmonic (H/2 for Airy; a_1 of a Stokes wave), fitted as the gauges are
+    from tisim.flume.waves import make_wave
+    tt = np.linspace(0.0, period, 2001)[:-1]
+    a1 = float(2.0 * abs(np.mean(np.asarray(make_wave(theory, height, period, 22.1).eta(0.0, tt)) * np.exp(-1j * w * tt))))
     amp, phase = {}, {}
     with open_results(out / "result.h5") as r:
         for x in GAUGES:
@@ -67,7 +73,7 @@ def run(period: float, height: float, flume: dict) -> dict:
             t, e = np.asarray(d["time"]), np.asarray(d["eta"])
             m = (t >= WINDOW[0]) & (t <= WINDOW[1])
             c = np.linalg.lstsq(np.c_[np.cos(w * t[m]), np.sin(w * t[m]), np.ones(m.sum())], e[m], rcond=None)[0]
-            amp[x] = float(np.hypot(c[0], c[1]) / (0.5 * height))
+            amp[x] = float(np.hypot(c[0], c[1]) / a1)
             phase[x] = float(np.arctan2(c[1], c[0]))  # eta = A cos(w t - phi): phi = k x + phi0
     k = linear_wavenumber(period, 22.1)
     xs = np.array(GAUGES, float)
@@ -82,19 +88,22 @@ def main(argv=None):
     ap.add_argument("--period", type=float, default=4.5)
     ap.add_argument("--height", type=float, default=0.6)
     ap.add_argument("--variants", default=",".join(VARIANTS))
+    ap.add_argument("--theory", default="linear", choices=("linear", "stokes5"),
+                    help="the maker's wave (stokes5: its first harmonic a_1 is the reference)")
     a = ap.parse_args(argv)
     sys.path.insert(0, str(ROOT))
     names = [v for v in a.variants.split(",") if v]
     unknown = [v for v in names if v not in VARIANTS]
     if unknown:
         ap.error(f"unknown variants {unknown}; known: {', '.join(VARIANTS)}")
-    path = HERE / "results" / f"linear_wave_along_flume_T{a.period:g}_H{a.height:g}.json"
+    path = HERE / "results" / (f"linear_wave_along_flume_T{a.period:g}_H{a.height:g}"
+                               + ("" if a.theory == "linear" else f"_{a.theory}") + ".json")
     d = json.loads(path.read_text()) if path.exists() else {}
     d.update(period=a.period, height=a.height, gauges=list(GAUGES), window=list(WINDOW),
              machine=platform.processor() or platform.machine(), date=time.strftime("%Y-%m-%d"))
     rows = d.setdefault("variants", {})
     for v in names:
-        rows[v] = dict(run(a.period, a.height, VARIANTS[v]), overrides=VARIANTS[v])
+        rows[v] = dict(run(a.period, a.height, VARIANTS[v], a.theory), overrides=VARIANTS[v])
         r = rows[v]
         line = r.get("error") or "  ".join(f"{x}:{r['amplitude'][str(x)]:.3f}" for x in GAUGES) + f"  k_num/k {r['k_ratio']:.4f}"
         print(f"{v:18s} {line}  ({r['wall_s']:.0f} s)", flush=True)

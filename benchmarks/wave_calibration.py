@@ -171,6 +171,8 @@ def main(argv=None):
     ap.add_argument("--long", action="store_true", help="also the 25-period calibration run (about 8 min)")
     ap.add_argument("--long-small", action="store_true", help="with --long: also with the earlier small step")
     ap.add_argument("--long-ab2", action="store_true", help="with --long: also with momentum_time = adams_bashforth")
+    ap.add_argument("--long-variants", default="",
+                    help="the 25-period run (175 s, window 49-175 s) with these variants' flume options")
     ap.add_argument("--out", default=str(HERE / "results" / "wave_calibration.json"))
     ap.add_argument("--report", nargs="*", help="result files to tabulate and plot (runs nothing)")
     ap.add_argument("--plot", default=str(HERE.parent / "docs" / "figures" / "wave_error_vs_time.png"))
@@ -189,6 +191,8 @@ def main(argv=None):
         if a.long_small:
             rows.append(run("calibration_25_periods_small_step", {"dx": 1.0, "dz": 0.25, **SMALL_STEP}, 175.0,
                             (49.0, 175.0)))
+    for n in (v for v in a.long_variants.split(",") if v):
+        rows.append(run(f"calibration_25_periods_{n}", VARIANTS[n][0], 175.0, (49.0, 175.0)))
     meta = dict(machine=platform.processor() or platform.machine(), python=sys.version.split()[0])
     Path(a.out).parent.mkdir(parents=True, exist_ok=True)
     Path(a.out).write_text(json.dumps(dict(meta=meta, rows=rows), indent=1, default=float))

@@ -118,8 +118,10 @@ def test_calibrate_refuses_what_it_cannot_calibrate_before_running(argv, message
 @pytest.mark.slow
 def test_calibrate_prints_the_drive_the_empty_flume_calls_for(tmp_path):
     """`tisim calibrate irregular_calibration --quick`: the quick flume's Hm0 at the three gauges
-    against the target sea (the benchmark's figures, -7.0 / -7.7 / -9.3 %, within 0.2 points),
-    a gain that grows with f, and two lines that a case accepts as they are printed."""
+    against the target sea over the calibration's window (73-273 s), within 0.2 points of what
+    it gave on 2026-12-22 (-2.7 / -1.7 / -1.4 %; the benchmark's window 80-280 s: -2.7 / -1.6 /
+    -1.4 %), a small correction (the second-order maker and the case's schemes keep the sea:
+    gains 0.92-1.07) largest at the band's top, and two lines that a case accepts as printed."""
     import json
 
     from tisim.case import load_case
@@ -127,11 +129,12 @@ def test_calibrate_prints_the_drive_the_empty_flume_calls_for(tmp_path):
     r = tisim("calibrate", "irregular_calibration", "--quick", "--out", str(tmp_path / "cal"), timeout=600)
     assert r.returncode == 0, r.stderr
     d = json.loads((tmp_path / "cal" / "calibration.json").read_text())
-    for g, want in (("1Lp", -0.070), ("2Lp", -0.077), ("3Lp", -0.093)):
+    for g, want in (("1Lp", -0.027), ("2Lp", -0.017), ("3Lp", -0.014)):
         got = d["gauges"][g]["Hm0"] / d["gauges"][g]["Hm0_target"] - 1
-        assert abs(got - want) < 0.002, f"Hm0 at {g}: {got:+.2%} against the benchmark's {want:+.1%}"
+        assert abs(got - want) < 0.002, f"Hm0 at {g}: {got:+.2%} against {want:+.1%} measured"
     gain = d["drive_gain"]
-    assert 1.15 < gain[-1] < 1.45 and gain[-1] > gain[1] > 0.95, f"gain {gain}: it must undo a loss growing with f"
+    assert all(0.85 < v < 1.15 for v in gain) and gain[-1] == max(gain) > 1.03, \
+        f"gain {gain}: a small correction, largest where the flume loses most (the band's top)"
     lines = [ln for ln in r.stdout.splitlines() if ln.startswith(("drive_f = ", "drive_gain = "))]
     assert len(lines) == 2, r.stdout
     import tomllib
@@ -144,8 +147,9 @@ def test_calibrate_prints_the_drive_the_empty_flume_calls_for(tmp_path):
 @pytest.mark.slow
 def test_calibrate_at_several_heights_prints_a_table_a_stepped_case_takes(tmp_path):
     """`tisim calibrate irregular_calibration --quick --heights 1.5,3`: one run per height; the
-    loss grows with the height (the quick flume's 3 Lp: -4.4 % at Hs 1.5 m, -9.3 % at 3 m,
-    measured 2026-12-21), so the 3 m row's gain at the band's top exceeds the 1.5 m row's; the
+    loss grows with the height (the quick flume's 3 Lp: +0.6 % at Hs 1.5 m, -1.4 % at 3 m,
+    measured 2026-12-22; -4.4 % and -9.3 % with the linear maker and the default schemes), so
+    the 3 m row's gain at the band's top exceeds the 1.5 m row's (1.066 against 0.996); the
     printed drive_f, drive_heights and drive_gains load into the stepped case as they are."""
     import json
     import tomllib
@@ -157,8 +161,8 @@ def test_calibrate_at_several_heights_prints_a_table_a_stepped_case_takes(tmp_pa
     assert r.returncode == 0, r.stderr
     d = {h: json.loads((tmp_path / "cal" / f"hs_{h}" / "calibration.json").read_text()) for h in ("1.5", "3")}
     loss = {h: d[h]["gauges"]["3Lp"]["Hm0"] / d[h]["gauges"]["3Lp"]["Hm0_target"] - 1 for h in d}
-    assert loss["3"] < loss["1.5"] - 0.03, f"the loss at 3Lp must grow with the height: {loss}"
-    assert d["3"]["drive_gain"][-1] > d["1.5"]["drive_gain"][-1] + 0.1, (d["1.5"]["drive_gain"], d["3"]["drive_gain"])
+    assert loss["3"] < loss["1.5"] - 0.01, f"the loss at 3Lp must grow with the height: {loss}"
+    assert d["3"]["drive_gain"][-1] > d["1.5"]["drive_gain"][-1] + 0.04, (d["1.5"]["drive_gain"], d["3"]["drive_gain"])
     lines = [ln for ln in r.stdout.splitlines() if ln.startswith(("drive_f = ", "drive_heights = ", "drive_gains = "))]
     assert len(lines) == 3, r.stdout
     waves = tomllib.loads("\n".join(lines))

@@ -10,6 +10,12 @@ from tisim.flume.model import FlumeModel
 from tisim.waves import Stokes5
 
 
+# The flume revetment_stepwise runs and its drive table was measured in: the irregular
+# calibration case as it was until 2026-12-22, the linear maker and the flume's default schemes
+# (the case itself now generates at second order with Adams-Bashforth and Fromm, docs/waves.md)
+STEPWISE_FLUME = {"momentum_time": "euler", "vof_parallel_flux": "van_leer", "waves": {"order": 1}}
+
+
 def run_gauges(overrides, t_end, every=2):
     case = load_case("wave_calibration", overrides=overrides)
     m = FlumeModel(case.options.flume)
@@ -110,16 +116,14 @@ def test_the_flume_makes_the_target_irregular_sea(record_property):
 @pytest.mark.slow
 def test_irregular_calibration_case_makes_its_sea_at_every_gauge(tmp_path, record_property):
     """The packaged irregular calibration flume (`irregular_calibration --quick`: the paper's flume
-    at 2 m x 0.5 m, JONSWAP Hs = 3 m, Tp = 7 s, 40 peak periods) run as `tisim run` runs it.  At
-    1, 2 and 3 peak wavelengths, over the window after 80 s (~30 waves), Hm0 over the generated
-    band is compared with the maker's linear sea at the same gauge over the same window (the
-    same phases: what ~30 waves of this sea give there, not the spectrum's Hs).  Measured on
-    this coarse grid (Hs = 6 dz, 20 dx per shortest component; 2026-12-20, at the default step
-    since the advective surface momentum): 3.22 / 2.87 / 2.81 m against 3.52 / 3.13 / 3.33 m,
-    8-16 % low (the full case's figures: docs/waves.md); asserted under
-    20 % low and never above the linear sea by more than 5 %, a bound that catches a loss
-    growing or a blow-up.  The long waves below the band (linear generation makes no bound
-    subharmonics, so these are the flume's) stay under 0.1 Hs (measured 0.20-0.25 m)."""
+    at 2 m x 0.5 m, JONSWAP Hs = 3 m, Tp = 7 s, 40 peak periods, the second-order maker with
+    Adams-Bashforth and Fromm's surface flux) run as `tisim run` runs it.  At 1, 2 and 3
+    peak wavelengths, over the window after 80 s (~30 waves), Hm0 over the generated band must be
+    within the issue's 5 % of the target sea's at the same gauge over the same window.  Measured
+    2026-12-22: 2.919 / 2.951 / 2.959 m against 3.000 m (-2.7 / -1.6 / -1.4 %); with the linear
+    maker and the flume's defaults -7.0 / -7.7 / -9.3 % (docs/waves.md).  The long waves below
+    the band, which a linear maker leaves free, stay under 0.07 Hs (measured 0.11-0.14 m at
+    second order, 0.19 m with the linear maker)."""
     from tisim.diagnostics.spectral import sea_state
     from tisim.io.results import open_results
     from tisim.scene import Scene
@@ -128,6 +132,7 @@ def test_irregular_calibration_case_makes_its_sea_at_every_gauge(tmp_path, recor
     case = load_case("irregular_calibration", quick=True)
     o = case.options.flume
     w = o.waves
+    assert w.order == 2 and o.momentum_time == "adams_bashforth" and o.vof_parallel_flux == "fromm"
     sea = w.make(o.wave_depth(), o.gravity)
     band = tuple(w.f_range)
     Simulation(Scene(case).build(), tmp_path / "run", log=lambda m: None).run()
@@ -137,11 +142,12 @@ def test_irregular_calibration_case_makes_its_sea_at_every_gauge(tmp_path, recor
             x = float(r.attrs(f"flume/probes/{g}")["x"])
             s = sea_state(d["time"], d["eta"], 80.0, band=band)
             want = sea_state(d["time"], sea.eta(x, d["time"]), 80.0, band=band)["Hm0"]
-            record_property(f"Hm0 at {g}: flume / linear sea (m)", f"{s['Hm0']:.3f} / {want:.3f}")
+            err = s["Hm0"] / want - 1
+            record_property(f"Hm0 at {g}: flume / target sea (m)", f"{s['Hm0']:.3f} / {want:.3f} ({err:+.1%})")
             record_property(f"long-wave Hm0 at {g} (m)", round(s["Hm0_long"], 3))
-            assert -0.20 < s["Hm0"] / want - 1 < 0.05, \
-                f"Hm0 at {g} is {s['Hm0']:.3f} m, the maker's linear sea there {want:.3f} m ({s['n']} waves after 80 s)"
-            assert s["Hm0_long"] < 0.1 * w.height, f"long waves below the band at {g}: Hm0 {s['Hm0_long']:.3f} m"
+            assert abs(err) < 0.05, \
+                f"Hm0 at {g} is {s['Hm0']:.3f} m, the target sea there {want:.3f} m ({err:+.1%}; {s['n']} waves after 80 s)"
+            assert s["Hm0_long"] < 0.07 * w.height, f"long waves below the band at {g}: Hm0 {s['Hm0_long']:.3f} m"
 
 
 def _quick_sea_states(tmp_path, name, waves):
@@ -153,7 +159,8 @@ def _quick_sea_states(tmp_path, name, waves):
     from tisim.scene import Scene
     from tisim.simulation import Simulation
 
-    case = load_case("irregular_calibration", quick=True, overrides={"flume": {"waves": waves}})
+    flume = {**STEPWISE_FLUME, "waves": {**STEPWISE_FLUME["waves"], **waves}}
+    case = load_case("irregular_calibration", quick=True, overrides={"flume": flume})
     o = case.options.flume
     w = o.waves
     sea = w.make(o.wave_depth(), o.gravity)
@@ -172,8 +179,9 @@ def _quick_sea_states(tmp_path, name, waves):
 
 @pytest.mark.slow
 def test_a_drive_calibrated_in_the_empty_flume_makes_another_seeds_sea(tmp_path, record_property):
-    """The laboratory's wave calibration (docs/waves.md): the quick irregular calibration flume
-    run with seed 1 loses height on its way (Hm0 -7 … -9 % at 1-3 Lp on this 2 m x 0.5 m grid,
+    """The laboratory's wave calibration (docs/waves.md): the quick irregular calibration flume,
+    with the linear maker and the default schemes the stepwise case runs (STEPWISE_FLUME), run
+    with seed 1 loses height on its way (Hm0 -7 … -9 % at 1-3 Lp on this 2 m x 0.5 m grid,
     the loss growing with f); the drive correction its spectra call for
     (tisim.diagnostics.spectral.drive_gain, bins of 0.025 Hz) then drives a sea of another seed
     (2: other phases, the same spectrum), whose Hm0 must be within the issue's 5 % of the
@@ -200,7 +208,8 @@ def test_a_drive_calibrated_in_the_empty_flume_makes_another_seeds_sea(tmp_path,
 @pytest.mark.parametrize("height", [1.0, 3.0])
 def test_the_stepwise_cases_drive_table_makes_its_sea_in_the_empty_quick_flume(tmp_path, height, record_property):
     """revetment_stepwise's quick drive table (drive_heights / drive_gains, from `tisim calibrate
-    irregular_calibration --quick --heights 1,1.5,2,2.5,3` with seed 1) drives the empty quick
+    irregular_calibration --quick --heights 1,1.5,2,2.5,3` with seed 1, on the case as it was
+    until 2026-12-22: STEPWISE_FLUME, the flume the stepwise case runs) drives that empty quick
     flume with a sea of another seed (2: other phases) at the first and the last step's Hs: Hm0
     over the band at 3, 3.125 and 3.25 Lp (the gauges it was fitted to, before the seabed slope)
     must be within 5 % of the target sea's there.  Uncorrected that flume loses 3.7-4.2 % at
@@ -213,7 +222,8 @@ def test_the_stepwise_cases_drive_table_makes_its_sea_in_the_empty_quick_flume(t
     table = load_case("revetment_stepwise", quick=True).options.flume.waves
     waves = {"height": height, "seed": 2, "drive_f": list(table.drive_f), "drive_heights": list(table.drive_heights),
              "drive_gains": [list(r) for r in table.drive_gains]}
-    case = load_case("irregular_calibration", quick=True, overrides={"flume": {"waves": waves}})
+    flume = {**STEPWISE_FLUME, "waves": {**STEPWISE_FLUME["waves"], **waves}}
+    case = load_case("irregular_calibration", quick=True, overrides={"flume": flume})
     p = calibration.plan(case, ["3Lp", "3Lp+0.125Lp", "3Lp+0.25Lp"])
     summary = Simulation(Scene(case).build(), tmp_path / "run", log=lambda m: None).run()
     result = calibration.analyse(summary.result, case, p)

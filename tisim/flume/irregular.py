@@ -87,6 +87,12 @@ class IrregularWave:
         their number) and the sea repeats after T_R; None (default): random frequencies.
     g : float
         Gravity [m/s^2].
+    order : int
+        1 (default): linear, Wheeler-stretched above the still level; 2: with the second-order
+        bound waves of every pair of components (tisim.flume.second_order: Hasselmann 1962,
+        Sharma & Dean 1981; sum and difference terms, the bound long waves among them), the
+        kinematics consistent at second order above the still level, and the uniform return
+        current of the Stokes transport.
 
     ``eta(x, t)`` [m] and ``velocity(x, z, t)`` (u, w) [m/s] follow the conventions of the
     regular theories: z up from the still water level, waves toward +x; ``height``, ``period``
@@ -94,7 +100,9 @@ class IrregularWave:
     """
 
     def __init__(self, spectrum: str, hs: float, tp: float, depth: float, gamma: float = 3.3,
-                 components: int = 200, seed: int = 0, f_range=None, g: float = 9.81, repeat: float | None = None):
+                 components: int = 200, seed: int = 0, f_range=None, g: float = 9.81, repeat: float | None = None,
+                 order: int = 1):
+        self.order = _check_order(order)
         if spectrum not in SPECTRA:
             raise InputError(f"spectrum = {spectrum!r}: allowed {', '.join(SPECTRA)}")
         for key, v in (("hs", hs), ("tp", tp), ("depth", depth), ("gamma", gamma)):
@@ -128,7 +136,7 @@ class IrregularWave:
         self._set_components(f, a, rng.uniform(0.0, 2.0 * math.pi, len(f)))
 
     @classmethod
-    def from_series(cls, t, eta, depth: float, f_range=None, g: float = 9.81) -> "IrregularWave":
+    def from_series(cls, t, eta, depth: float, f_range=None, g: float = 9.81, order: int = 1) -> "IrregularWave":
         """The components of a measured or designed surface record eta(t) at the maker (x = 0),
         uniformly sampled: its discrete Fourier series, so that ``eta(0, t)`` reproduces the
         record at its samples (and repeats with its length).  ``f_range`` [Hz] keeps only those
@@ -154,6 +162,7 @@ class IrregularWave:
         if not keep.any():
             raise InputError(f"f_range = {f_range!r} keeps no frequency of the record")
         self = cls.__new__(cls)
+        self.order = _check_order(order)
         m0 = 0.5 * float(np.sum(a[keep] ** 2))
         fk = f[keep]
         self.spectrum_name, self.hs, self.depth, self.g = "series", 4.0 * math.sqrt(m0), float(depth), g
@@ -165,7 +174,7 @@ class IrregularWave:
         return self
 
     @classmethod
-    def from_csv(cls, path, depth: float, f_range=None, g: float = 9.81) -> "IrregularWave":
+    def from_csv(cls, path, depth: float, f_range=None, g: float = 9.81, order: int = 1) -> "IrregularWave":
         """``from_series`` of a CSV file of two columns, time [s] and surface [m] at the maker
         (a header line is skipped), as CADMAS-SURF's matrix input gives the maker's record."""
         path = Path(path)
@@ -186,7 +195,7 @@ class IrregularWave:
         if len(vals) < 8:
             raise InputFileError(path, f"{len(vals)} samples: a surface record needs at least 8")
         v = np.array(vals)
-        return cls.from_series(v[:, 0], v[:, 1], depth, f_range, g)
+        return cls.from_series(v[:, 0], v[:, 1], depth, f_range, g, order)
 
     def _set_components(self, f, a, phase):
         # the names the regular theories share (the maker, the hot start, the flow record use them)
@@ -197,6 +206,7 @@ class IrregularWave:
         self.phase = np.asarray(phase, float)
         self.omega = 2.0 * np.pi * self.f
         self.k = np.array([linear_wavenumber(1.0 / fi, self.depth, self.g) for fi in self.f])
+        self._second = None
 
     def with_drive_gain(self, f, gain) -> "IrregularWave":
         """The sea a wave maker is driven with to make this one where it lost height on the way:
@@ -212,7 +222,23 @@ class IrregularWave:
         out = IrregularWave.__new__(IrregularWave)
         out.__dict__.update(self.__dict__)
         out.a = self.a * np.interp(self.f, f, gain)
+        out._second = None
         return out
+
+    @property
+    def second_order(self):
+        """The bound second-order terms (tisim.flume.second_order.SecondOrder) of order 2, else None."""
+        if self.order < 2:
+            return None
+        if self._second is None:
+            from .second_order import SecondOrder
+
+            self._second = SecondOrder(self.a, self.omega, self.k, self.phase, self.depth, self.g)
+        return self._second
+
+    def sea_at(self, t: float) -> "IrregularWave":
+        """The sea in force at time t [s]: this one (a stepped sea's is its step's)."""
+        return self
 
     @property
     def components(self) -> np.ndarray:
@@ -238,25 +264,48 @@ class IrregularWave:
         t = np.asarray(t, float)[..., None]
         return self.k * x - self.omega * t + self.phase
 
-    def eta(self, x, t):
-        """Surface elevation [m] at x [m], t [s] (broadcast)."""
+    def linear_eta(self, x, t):
+        """The first-order surface [m] at x [m], t [s] (broadcast): sum a cos th."""
         return np.sum(self.a * np.cos(self._theta(x, t)), axis=-1)
 
-    def velocity(self, x, z, t):
-        """(u, w) [m/s] at x, z [m] (z up from the still level), t [s]: Airy per component, z
+    def eta(self, x, t):
+        """Surface elevation [m] at x [m], t [s] (broadcast); with order 2 the bound terms added."""
+        out = self.linear_eta(x, t)
+        return out + self.second_order.eta(x, t) if self.order >= 2 else out
+
+    def linear_velocity(self, x, z, t):
+        """The first-order (u, w) [m/s] at x, z [m], t [s].  Order 1: Airy per component, z
         stretched to the local surface (Wheeler 1970: z' = h (z + h) / (h + eta) - h), so that
-        the kinematics above the still level stay bounded."""
+        the kinematics above the still level stay bounded.  Order 2: Airy below the still level
+        and its first-order Taylor continuation above, u(0) + z du/dz(0) (consistent at second
+        order; Wheeler's stretching is not)."""
         x, z, t = np.broadcast_arrays(np.asarray(x, float), np.asarray(z, float), np.asarray(t, float))
         h = self.depth
-        eta = self.eta(x, t)
-        zs = h * (z + h) / (h + eta) - h
         th = self._theta(x, t)
-        Y = (zs + h)[..., None]
+        if self.order >= 2:
+            Y = (np.minimum(z, 0.0) + h)[..., None]
+            above = np.maximum(z, 0.0)[..., None]
+        else:
+            eta = self.linear_eta(x, t)
+            Y = (h * (z + h) / (h + eta) - h + h)[..., None]  # z' + h, as written before order 2 (same bits)
+            above = 0.0
         # cosh(kY)/sinh(kh) and sinh(kY)/sinh(kh) without overflow in deep water (Y <= h)
         common = self.a * self.omega * np.exp(self.k * (Y - h)) / (1.0 - np.exp(-2.0 * self.k * h))
         decay = np.exp(-2.0 * self.k * Y)
-        return (np.sum(common * (1.0 + decay) * np.cos(th), axis=-1),
-                np.sum(common * (1.0 - decay) * np.sin(th), axis=-1))
+        ch, sh = common * (1.0 + decay), common * (1.0 - decay)
+        # above the still level (order 2): d/dz of the cosh profile is k sinh, of the sinh k cosh
+        ch, sh = ch + above * self.k * sh, sh + above * self.k * ch
+        return np.sum(ch * np.cos(th), axis=-1), np.sum(sh * np.sin(th), axis=-1)
+
+    def velocity(self, x, z, t):
+        """(u, w) [m/s] at x, z [m] (z up from the still level), t [s]: ``linear_velocity``; with
+        order 2 also the bound terms (taken at min(z, 0)) and the return current."""
+        u, w = self.linear_velocity(x, z, t)
+        if self.order < 2:
+            return u, w
+        s = self.second_order
+        u2, w2 = s.velocity(x, z, t)
+        return u + u2 + s.mean_current, w + w2
 
     def check_grid(self, dx: float, dz: float, points_per_wavelength: float = 20.0, cells_per_height: float = 2.0):
         """Refuse a sea the flume grid cannot carry: a component shorter than
@@ -271,6 +320,12 @@ class IrregularWave:
         if self.hs < cells_per_height * dz:
             raise InputError(f"hs = {self.hs:.3g} m is under {cells_per_height:g} dz = {cells_per_height * dz:.3g} m: "
                              "refine dz")
+
+
+def _check_order(order) -> int:
+    if order not in (1, 2):
+        raise InputError(f"order = {order!r}: 1 (linear) or 2 (with the bound second-order waves)")
+    return int(order)
 
 
 class SteppedSea:
@@ -330,12 +385,17 @@ class SteppedSea:
             w.__dict__.update(self.wave.__dict__)
             w.a = self.wave.a * c
             w.hs = w.height = self.wave.hs * c
+            w._second = None if self.wave._second is None else self.wave._second.scaled(c)
             if self.drive is not None:   # the drive's gain at this height (a maker: the loss grows with it)
                 w = w.with_drive_gain(*self.drive(w.hs))
             if len(self._scaled_cache) > 64:
                 self._scaled_cache.clear()
             self._scaled_cache[c] = w
         return w
+
+    def sea_at(self, t: float) -> IrregularWave:
+        """The scaled sea (IrregularWave) in force at time t [s]."""
+        return self._scaled(self.factor(float(t)))
 
     def _one_time(self, t):
         t = np.asarray(t, float)

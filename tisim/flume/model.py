@@ -119,6 +119,7 @@ class WaveMaker:
         self.absorbing = w.absorption != "none"
         self.x_c = grid.x0 + 0.5 * grid.dx  # the first column's centre, where eta_s is
         self._buf = np.zeros((4, grid.nz + 1))
+        self._tables = {}  # a second-order sea's boundary tables
 
     def _down_crossing(self) -> float:
         """Time offset at which eta(x_b) = 0 and falls (bisection between crest and trough)."""
@@ -141,12 +142,32 @@ class WaveMaker:
     def eta0(self, t: float) -> float:
         return float(self.wave.eta(0.0, t + self.t0))
 
+    def _second_order_at(self, second, t: float):
+        """The bound terms' u at the cell centres, w at the faces and the surface of the boundary
+        at the sea's time t, from tables merged by frequency (SecondOrder.boundary_tables), kept
+        per sea (broadcast sums: numpy's complex BLAS took ms a call on a busy machine)."""
+        tab = self._tables.get(id(second))
+        if tab is None or tab[0] is not second:
+            om, Cu, Cw, Ce = second.boundary_tables(0.0, self.zc, self.zf)
+            if len(self._tables) > 64:
+                self._tables.clear()
+            tab = self._tables[id(second)] = (second, om, Cu, Cw, Ce)
+        e = np.exp(-1j * tab[1] * t)
+        return ((e[:, None] * tab[2]).sum(axis=0).real, (e[:, None] * tab[3]).sum(axis=0).real,
+                float(np.sum(e * tab[4]).real))
+
     def fill(self, model, t: float):
         """Boundary velocities at time t (FlumeModel.step passes the middle of its step)."""
         eta_s = float(_first_column_level(model.C, model.par))
         tw = t + self.t0
         h = self.h
-        eta0 = self.eta0(t)
+        sea = self.wave.sea_at(tw) if hasattr(self.wave, "sea_at") else self.wave
+        second = sea.second_order if getattr(sea, "order", 1) >= 2 else None
+        if second is not None:
+            u2, w2, eta2 = self._second_order_at(second, tw)
+            eta0 = float(sea.linear_eta(0.0, tw)) + eta2
+        else:
+            eta0 = self.eta0(t)
         vws = (eta0 + h) / max(eta_s + h, 1e-9)
         aw = self.ramp_factor(t)
         # active absorption: what the first column holds beyond the wave being made travels
@@ -163,10 +184,18 @@ class WaveMaker:
         b[:] = 0.0
         # every face with water gets u, the partly filled one at the level eta_s (its water's top)
         zs = vws * (np.minimum(self.zc, eta_s) + h) - h
-        u, _ = self.wave.velocity(np.zeros_like(zs), zs, tw)
-        b[0, :-1] = np.where(self.zf[:-1] < eta_s, aw * vws * u + u_abs, 0.0)
         zs_f = vws * (self.zf + h) - h
-        _, w = self.wave.velocity(np.zeros_like(zs_f), zs_f, tw)
+        if second is not None:
+            # a second-order sea: its linear part at the stretched levels, its bound terms (small:
+            # their stretching is of third order) at the faces' fixed levels from tables
+            u, _ = sea.linear_velocity(np.zeros_like(zs), zs, tw)
+            _, w = sea.linear_velocity(np.zeros_like(zs_f), zs_f, tw)
+            u = u + u2 + second.mean_current
+            w = w + w2
+        else:
+            u, _ = self.wave.velocity(np.zeros_like(zs), zs, tw)
+            _, w = self.wave.velocity(np.zeros_like(zs_f), zs_f, tw)
+        b[0, :-1] = np.where(self.zf[:-1] < eta_s, aw * vws * u + u_abs, 0.0)
         b[1] = np.where(self.zf < eta_s, aw * vws * w, 0.0)
         model.bc.from_numpy(b.astype(runtime.np_real()))
 

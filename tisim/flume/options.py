@@ -103,6 +103,10 @@ class WaveMakerOptions:
     components: int = opt(200, ge=1, le=5000, doc="irregular: number of random-phase components")
     seed: int = opt(0, ge=0, doc="irregular: seed of the components' frequencies and phases")
     f_range: Point = opt((0.0, 0.0), unit="Hz", doc="irregular: frequencies generated (0, 0: 0.5 to 3 / Tp)")
+    order: int = opt(1, ge=1, le=2, doc="irregular: 1 linear (Wheeler-stretched kinematics); 2 with the second-order "
+                                        "bound waves of every pair of components (sum and difference terms: the bound "
+                                        "long waves; Sharma & Dean 1981), second-order kinematics above the still level "
+                                        "and the return current of the Stokes transport (tisim.flume.second_order)")
     repeat: float = opt(0.0, unit="s", ge=0.0, doc="irregular: 0 random frequencies in `components` bins; > 0 the "
                                                    "harmonics n / repeat in f_range instead (`components` unused): the "
                                                    "sea repeats after `repeat` s and a record that long holds exactly Hs")
@@ -130,6 +134,9 @@ class WaveMakerOptions:
 
     def check(self):
         yield from self._drive_problems()
+        if self.order != 1 and self.theory != "irregular":
+            yield (f"order: got {self.order} with theory = {self.theory!r}; order is for theory = \"irregular\" (a "
+                   "regular wave's order is its theory's: stokes5, stream)")
         if self.repeat > 0.0 and self.theory != "irregular":
             yield (f"repeat: got {self.repeat:g} s with theory = {self.theory!r}; a repeat period is for theory = "
                    "\"irregular\" (a regular wave repeats after its period)")
@@ -204,7 +211,7 @@ class WaveMakerOptions:
 
             sea = IrregularWave(self.spectrum, self.height, self.period, depth, self.gamma, self.components, self.seed,
                                 self.f_range if self.f_range[1] > 0.0 else None, g,
-                                self.repeat if self.repeat > 0.0 else None)
+                                self.repeat if self.repeat > 0.0 else None, order=self.order)
             corrected = drive and bool(self.drive_gain or self.drive_gains)
             if self.steps:
                 return SteppedSea(sea, self.steps, self.step_start, self.step_duration,
