@@ -103,6 +103,7 @@ CASE_FILES = {
     "irregular_sea_staggered": ("revetment_stepwise", {"coupling": {"mode": "staggered"}}),
     "sea_repeats_too_soon": ("irregular_calibration", {"flume": {"waves": {"repeat": 30.0}}}),
     "second_order_regular_wave": ("wave_calibration", {"flume": {"waves": {"order": 2}}}),
+    "second_order_too_many_components": ("irregular_calibration", {"flume": {"waves": {"repeat": 9000.0}}}),
     "unknown_stone_shape": ("stones", {"stones": {"shape": {"kinds": ["block", "cube"]}}}),
     "clumps_too_elongated": ("stones", {"stones": {"shape": {"kinds": ["block"], "elongation": [1.2, 2.0]}}}),
     "no_quick_table": ("stones", {}),
@@ -239,6 +240,7 @@ def _names(k: str) -> tuple:
             "irregular_sea_staggered": ("flume.waves.theory", "'irregular'", "coupling.mode = 'concurrent'"),
             "sea_repeats_too_soon": ("flume.waves", "repeat = 30 s", "6 harmonics", "at least 10"),
             "second_order_regular_wave": ("flume.waves.order", "got 2", "'stokes5'", "theory = \"irregular\""),
+            "second_order_too_many_components": ("flume.waves.order", "1846 components", "at most 1500"),
             "unknown_stone_shape": ("stones.shape.kinds", "'cube'", "block"),
             "clumps_too_elongated": ("stones.shape.elongation", "[1.2, 2.0]", "1.6")}
     return keys[k]

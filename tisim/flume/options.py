@@ -85,6 +85,9 @@ class ProbeOptions:
                    f"(it names a group in the results file)")
 
 
+MAX_SECOND_ORDER_COMPONENTS = 1500  # N^2 pairs held as complex arrays: 1500 -> 2.25e6 pairs, ~36 MB each
+
+
 @dataclass(frozen=True, kw_only=True)
 class WaveMakerOptions:
     """The wave-making boundary at the left (offshore) end, as CADMAS-SURF's (cadmas.md section 6)."""
@@ -137,6 +140,13 @@ class WaveMakerOptions:
         if self.order != 1 and self.theory != "irregular":
             yield (f"order: got {self.order} with theory = {self.theory!r}; order is for theory = \"irregular\" (a "
                    "regular wave's order is its theory's: stokes5, stream)")
+        elif self.order == 2:
+            lo, hi = self.f_range if self.f_range[1] > 0.0 else (0.5 / self.period, 3.0 / self.period)
+            n = int((hi - lo) * self.repeat) + 1 if self.repeat > 0.0 else self.components
+            if n > MAX_SECOND_ORDER_COMPONENTS:
+                yield (f"order: 2 pairs every two of the sea's {n} components ({n * n:.3g} pairs); at most "
+                       f"{MAX_SECOND_ORDER_COMPONENTS} components at order 2: fewer components, a shorter repeat "
+                       "or a narrower f_range")
         if self.repeat > 0.0 and self.theory != "irregular":
             yield (f"repeat: got {self.repeat:g} s with theory = {self.theory!r}; a repeat period is for theory = "
                    "\"irregular\" (a regular wave repeats after its period)")
