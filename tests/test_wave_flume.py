@@ -150,6 +150,49 @@ def test_irregular_calibration_case_makes_its_sea_at_every_gauge(tmp_path, recor
             assert s["Hm0_long"] < 0.07 * w.height, f"long waves below the band at {g}: Hm0 {s['Hm0_long']:.3f} m"
 
 
+@pytest.mark.slow
+def test_second_order_generation_keeps_the_sea_near_the_maker(tmp_path, record_property):
+    """The quick irregular calibration flume at the flume's default schemes (STEPWISE_FLUME),
+    with the linear maker (order 1) and the second-order one (order 2), a gauge 21 m from the
+    maker: Hm0 over the band against the target sea there (the same window, 80-280 s).  The
+    linear maker's deficit is made within these 21 m, at every frequency (docs/waves.md,
+    "Second-order generation"): measured 2026-12-22, 0.944 of the target at order 1 and 0.967 at
+    order 2 (0.907 and 0.921 at 3 Lp); the free long waves below the band at 3 Lp 0.167 m at
+    order 1 and 0.094 m at order 2.  Asserted: order 2 is nearer the target at 21 m by more than
+    a point and within 5 % of it, and leaves under 3/4 of order 1's long waves."""
+    from tisim.diagnostics.spectral import sea_state
+    from tisim.io.results import open_results
+    from tisim.scene import Scene
+    from tisim.simulation import Simulation
+
+    got = {}
+    for order in (1, 2):
+        flume = {**STEPWISE_FLUME, "waves": {"order": order},
+                 "probes": [{"name": "x21", "x": 21.0}, {"name": "3Lp", "x": 219.44}]}
+        case = load_case("irregular_calibration", quick=True, overrides={"flume": flume})
+        o = case.options.flume
+        sea = o.waves.make(o.wave_depth(), o.gravity)
+        band = tuple(o.waves.f_range)
+        t0, t1 = 80.0, 80.0 + o.waves.repeat - 0.5 * o.probe_every
+        Simulation(Scene(case).build(), tmp_path / f"order{order}", log=lambda m: None).run()
+        with open_results(tmp_path / f"order{order}" / "result.h5") as r:
+            rows = {}
+            for g in ("x21", "3Lp"):
+                d = r.series(f"flume/probes/{g}")
+                x = float(r.attrs(f"flume/probes/{g}")["x"]) - o.x[0]
+                s = sea_state(d["time"], d["eta"], t0, t1, band=band, segments=4)
+                want = sea_state(d["time"], sea.eta(x, d["time"]), t0, t1, band=band, segments=4)["Hm0"]
+                rows[g] = (s["Hm0"] / want, s["Hm0_long"])
+        got[order] = rows
+        record_property(f"order {order}: Hm0 / target at 21 m, at 3 Lp", f"{rows['x21'][0]:.3f}, {rows['3Lp'][0]:.3f}")
+        record_property(f"order {order}: long-wave Hm0 at 3 Lp (m)", round(rows["3Lp"][1], 3))
+    assert got[2]["x21"][0] > got[1]["x21"][0] + 0.01, \
+        f"Hm0 / target 21 m from the maker: order 2 {got[2]['x21'][0]:.3f}, order 1 {got[1]['x21'][0]:.3f}"
+    assert abs(got[2]["x21"][0] - 1.0) < 0.05, f"order 2 makes {got[2]['x21'][0]:.3f} of the target at 21 m"
+    assert got[2]["3Lp"][1] < 0.75 * got[1]["3Lp"][1], \
+        f"free long waves at 3 Lp: order 2 {got[2]['3Lp'][1]:.3f} m, order 1 {got[1]['3Lp'][1]:.3f} m"
+
+
 def _quick_sea_states(tmp_path, name, waves):
     """The quick irregular calibration run with ``waves`` overrides: per gauge (1, 2, 3 Lp) the
     Welch spectrum and Hm0 over the band, and the same of the target (uncorrected) sea, over the
