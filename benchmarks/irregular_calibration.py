@@ -5,8 +5,8 @@ Runs the packaged ``irregular_calibration`` case (``--quick``: its coarse 40-per
 through ``tisim run``'s Simulation into a folder, then analyses the gauge records of result.h5
 over the window after the ramp and the travel of the slowest components
 (tisim.diagnostics.spectral.sea_state): Hm0 over the generated band and over all f, Tp, Tm01,
-Tm-1,0, H1/3, T1/3, Hmax, the long-wave Hm0 below the band, the linear target sea's Hm0 at the
-same gauge over the same window, and K_r from the three gauges at 3Lp (Mansard-Funke).
+Tm-1,0, H1/3, T1/3, Hmax, the long-wave Hm0 below the band, the target sea's Hm0 (the maker's
+sea, its bound terms included at order 2) at the same gauge over the same window, and K_r from the three gauges at 3Lp (Mansard-Funke).
 Writes benchmarks/results/irregular_calibration_{full,quick}.json, a figure of the measured
 against the target spectra (docs/figures/irregular_calibration_{full,quick}.png) and the
 section of docs/waves.md between its markers.
@@ -112,7 +112,7 @@ def figure(d: dict, path: Path):
     fig, axes = plt.subplots(1, len(GAUGES), figsize=(12, 3.6), sharey=True)
     for ax, g in zip(axes, GAUGES):
         row = d["gauges"][g]
-        ax.plot(row["f"], row["S_target"], color="0.6", lw=2, label="linear target sea at the gauge")
+        ax.plot(row["f"], row["S_target"], color="0.6", lw=2, label="target sea at the gauge (the maker's, order 2)")
         ax.plot(row["f"], row["S"], color="C0", label="flume")
         ax.plot(d["spectrum_analytic"]["f"], d["spectrum_analytic"]["S"], "k--", lw=0.8, label="JONSWAP (Goda), Hs 3 m, untruncated")
         for b in d["band"]:
