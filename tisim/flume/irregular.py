@@ -286,8 +286,8 @@ class IrregularWave:
             Y = (np.minimum(z, 0.0) + h)[..., None]
             above = np.maximum(z, 0.0)[..., None]
         else:
-            eta = self.linear_eta(x, t)
-            Y = (h * (z + h) / (h + eta) - h + h)[..., None]  # z' + h, as written before order 2 (same bits)
+            zs = h * (z + h) / (h + self.linear_eta(x, t)) - h
+            Y = (zs + h)[..., None]
             above = 0.0
         # cosh(kY)/sinh(kh) and sinh(kY)/sinh(kh) without overflow in deep water (Y <= h)
         common = self.a * self.omega * np.exp(self.k * (Y - h)) / (1.0 - np.exp(-2.0 * self.k * h))

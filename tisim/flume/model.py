@@ -162,7 +162,7 @@ class WaveMaker:
         tw = t + self.t0
         h = self.h
         sea = self.wave.sea_at(tw) if hasattr(self.wave, "sea_at") else self.wave
-        second = sea.second_order if getattr(sea, "order", 1) >= 2 else None
+        second = getattr(sea, "second_order", None)  # None for order 1 and the regular theories
         if second is not None:
             u2, w2, eta2 = self._second_order_at(second, tw)
             eta0 = float(sea.linear_eta(0.0, tw)) + eta2

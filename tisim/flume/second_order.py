@@ -111,16 +111,12 @@ class SecondOrder:
         xf, zf, tf = x.ravel(), np.minimum(z.ravel(), 0.0), t.ravel()
         u = np.empty(len(xf))
         w = np.empty(len(xf))
-        q = np.abs(self.k)
-        den = 1.0 + np.exp(-2.0 * q * self.depth)
         for s0 in range(0, len(xf), chunk):
             sl = slice(s0, s0 + chunk)
-            zz = zf[sl, None]
-            c = (np.exp(q * zz) + np.exp(-q * (zz + 2.0 * self.depth))) / den
-            sh = q * (np.exp(q * zz) - np.exp(-q * (zz + 2.0 * self.depth))) / den
+            c, sh = _profiles(self.k, zf[sl], self.depth)   # [terms, points]
             e = self.Phi * np.exp(1j * (self.k * xf[sl, None] - self.omega * tf[sl, None] + self.phase))
-            u[sl] = np.real(np.sum(1j * self.k * c * e, axis=1))
-            w[sl] = np.real(np.sum(sh * e, axis=1))
+            u[sl] = np.real(np.sum(1j * self.k * c.T * e, axis=1))
+            w[sl] = np.real(np.sum(sh.T * e, axis=1))
         return u.reshape(shape), w.reshape(shape)
 
     def boundary_tables(self, x: float, z_u, z_w):
